@@ -27,8 +27,24 @@ FluidTotals fluidTotals(const Particles& particles, const FluidMesh& mesh, const
     totals.mass += mass[a];
     totals.momentum += mass[a] * particles.v[a];
     totals.kineticEnergy += 0.5 * mass[a] * particles.v[a].squaredNorm();
+    totals.massMoment += mass[a] * particles.x[a];
   }
   return totals;
+}
+
+double viscousPower(const Particles& particles, const FluidMesh& mesh, const std::vector<FluidProperties>& bodies,
+                    const std::vector<Vec2>& x, const std::vector<Vec2>& v) {
+  double power = 0;
+  for (const auto& t : mesh.triangles) {
+    const double mu = elementProperties(particles, t, bodies).viscosity;
+    if (mu == 0) continue;
+    const TriangleGeometry g = triangleGeometry(x[t[0]], x[t[1]], x[t[2]]);
+    Eigen::Matrix2d gradV = Eigen::Matrix2d::Zero();  // (i, j) = dv_i/dx_j
+    for (int a = 0; a < 3; ++a) gradV += v[t[a]] * g.gradN.row(a);
+    const Eigen::Matrix2d eps = 0.5 * (gradV + gradV.transpose());
+    power += g.area * 2 * mu * eps.squaredNorm();
+  }
+  return power;
 }
 
 double interpolatePressure(const Particles& particles, const FluidMesh& mesh, const Vec2& point) {

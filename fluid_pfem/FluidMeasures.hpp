@@ -13,14 +13,21 @@ std::vector<double> lumpedMasses(const Particles& particles, const FluidMesh& me
                                  const std::vector<FluidProperties>& bodies);
 
 /// Integral measures: area = sum A_e, mass = sum rho_e A_e, momentum P = sum m_a v_a,
-/// kinetic energy K = 1/2 sum m_a |v_a|^2.
+/// kinetic energy K = 1/2 sum m_a |v_a|^2, first mass moment S = sum m_a x_a (the gravity potential relative to a
+/// reference state is -g . (S - S_ref)).
 struct FluidTotals {
   double area = 0;
   double mass = 0;
   Vec2 momentum{0, 0};
   double kineticEnergy = 0;
+  Vec2 massMoment{0, 0};
 };
 FluidTotals fluidTotals(const Particles& particles, const FluidMesh& mesh, const std::vector<FluidProperties>& bodies);
+
+/// Viscous dissipation rate sum_e A_e 2 mu_e eps(v):eps(v) (W/m) of the P1 velocities `v` on the kept triangles
+/// placed at `x` (the discrete counterpart of the momentum equations' viscous form v^T K v).
+double viscousPower(const Particles& particles, const FluidMesh& mesh, const std::vector<FluidProperties>& bodies,
+                    const std::vector<Vec2>& x, const std::vector<Vec2>& v);
 
 /// Pressure at `point` interpolated linearly in the kept triangle that contains it; NaN when no triangle does.
 double interpolatePressure(const Particles& particles, const FluidMesh& mesh, const Vec2& point);

@@ -29,6 +29,9 @@ std::vector<std::string> historyColumns(const FluidScene& scene) {
   c.push_back("area_change_solver");
   c.push_back("remesh_added");
   c.push_back("remesh_removed");
+  for (const char* e : {"fluid_energy_kinetic", "fluid_energy_potential", "fluid_dissipation_viscous",
+                        "fluid_work_on_walls", "fluid_work_on_interface", "fluid_energy_balance"})
+    c.push_back(e);
   return c;
 }
 
@@ -60,6 +63,7 @@ FluidRecorder::FluidRecorder(const std::string& directory, const FluidSimulation
   m_last = m_initial;
   m_normal = impactDirection(sim.scene(), m_initial);
   m_steadyProbe = sim.scene().steady ? sim.scene().steady->probe : -1;
+  m_gravity = sim.scene().solver.gravity;
 }
 
 void FluidRecorder::recordStep(const FluidSimulation& sim, const StepReport& report) {
@@ -98,6 +102,18 @@ void FluidRecorder::recordStep(const FluidSimulation& sim, const StepReport& rep
   row.push_back(m_initial.area > 0 ? m_areaChangeSolver / m_initial.area : 0);
   row.push_back(report.remeshStats.added);
   row.push_back(report.remeshStats.removed);
+  // Energy: E = K + (potential relative to t = 0) + viscous dissipation + work on the walls, constant for an exact
+  // scheme; balance(0) = K(0).
+  m_viscous += report.viscousDissipation;
+  m_wallWork += report.wallWork;
+  m_interfaceWork += report.interfaceWork;
+  const double potential = -m_gravity.dot(m_last.massMoment - m_initial.massMoment);
+  const double balance = m_last.kineticEnergy + potential + m_viscous + m_wallWork;
+  m_potentialMin = std::min(m_potentialMin, potential);
+  m_potentialMax = std::max(m_potentialMax, potential);
+  m_balanceChange = balance - m_initial.kineticEnergy;
+  m_balanceRiseMax = std::max(m_balanceRiseMax, m_balanceChange);
+  row.insert(row.end(), {m_last.kineticEnergy, potential, m_viscous, m_wallWork, m_interfaceWork, balance});
   m_history.row(row);
 
   m_impulse += normalForce * report.dt;
@@ -150,6 +166,15 @@ Json FluidRecorder::metrics() const {
   m["picard_iterations_mean"] = m_steps ? static_cast<double>(m_iterationsSum) / m_steps : 0.0;
   m["picard_iterations_max"] = m_iterationsMax;
   m["rejected_steps"] = m_rejected;
+  // Energy (docs/fluid.md "Energy"): scale = K(0) + the range of the potential over the run.
+  const double scale = m_initial.kineticEnergy + (m_potentialMax - m_potentialMin);
+  m["energy_initial"] = m_initial.kineticEnergy;
+  m["energy_scale"] = scale;
+  m["energy_max_rise"] = scale > 0 ? m_balanceRiseMax / scale : 0.0;
+  m["energy_final_ratio"] = scale > 0 ? 1 + m_balanceChange / scale : 1.0;
+  m["fluid_dissipation_viscous_final"] = m_viscous;
+  m["fluid_work_on_walls_final"] = m_wallWork;
+  m["fluid_work_on_interface_final"] = m_interfaceWork;
   if (m_steadyTime > 0) {
     m["wall_force_steady"] = m_steadyForce / m_steadyTime;
     if (m_steadyProbe >= 0) m["stagnation_pressure_steady"] = m_steadyPressure / m_steadyTime;

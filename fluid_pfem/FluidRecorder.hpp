@@ -52,6 +52,12 @@ class FluidRecorder {
   int m_steps = 0, m_rejected = 0, m_iterationsSum = 0, m_iterationsMax = 0;
   double m_remeshSeconds = 0;
   PspgTimings m_solverSeconds;
+  // Energy accounting (docs/fluid.md "Energy"), J/m: cumulated viscous dissipation and work on the walls, the
+  // range of the potential (0 at t = 0 included), the largest and the last balance minus the initial one.
+  Vec2 m_gravity{0, 0};
+  double m_viscous = 0, m_wallWork = 0, m_interfaceWork = 0;
+  double m_potentialMin = 0, m_potentialMax = 0;
+  double m_balanceRiseMax = 0, m_balanceChange = 0;
 };
 
 }  // namespace pfsi::fluid

@@ -40,6 +40,16 @@ StepReport FluidSimulation::attemptStep(double dt) {
   report.areaChangeSolver = meshArea(m_state.particles, m_state.mesh) - areaRemeshed;
   m_state.time += dt;
   m_state.wallReactions = result.wallReactions;
+  report.viscousDissipation = result.viscousDissipation;
+  // Work by the fluid on the walls: the nodal reactions F_{n+1} times the wall particles' displacement over the
+  // step (the velocity prescribed over the step times dt; zero for fixed walls).
+  const Particles& p = m_state.particles;
+  for (std::size_t a = 0; a < p.size(); ++a) {
+    if (!p.isWall(a)) continue;
+    const double work = dt * m_state.wallReactions[a].dot(p.v[a]);
+    report.wallWork += work;
+    if (m_scene.interfaceWalls[p.wallId[a]]) report.interfaceWork += work;
+  }
   return report;
 }
 

@@ -23,6 +23,9 @@ struct StepReport {
   RemeshStats remeshStats;
   double areaChangeRemesh = 0;  ///< fluid area after remeshing minus before (same positions x_n), m^2
   double areaChangeSolver = 0;  ///< fluid area at x_{n+1} minus at x_n on the step's mesh, m^2
+  double viscousDissipation = 0;  ///< dt sum_e A_e 2 mu eps:eps at the end of the step, J/m
+  double wallWork = 0;       ///< work done BY the fluid ON all walls over the step, sum_a F_a . (x_{n+1} - x_n)_a, J/m
+  double interfaceWork = 0;  ///< the same over the interface walls only, J/m
 };
 
 class FluidSimulation {

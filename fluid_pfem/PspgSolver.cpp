@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 
+#include "fluid_pfem/FluidMeasures.hpp"
 #include "fluid_pfem/PspgElement.hpp"
 
 namespace pfsi::fluid {
@@ -379,6 +380,7 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
     for (std::size_t a = 0; a < n; ++a)
       xAssembled[a] = particles.x[a] + theta * dt * (particles.isWall(a) ? particles.v[a] : vAssembled[a]);
     result.wallReactions = reactions(particles, mesh, bodies, settings, dt, xAssembled, vAssembled, v, p);
+    result.viscousDissipation = dt * viscousPower(particles, mesh, bodies, xAssembled, v);
   } else {
     result.wallReactions.assign(n, Vec2::Zero());
   }

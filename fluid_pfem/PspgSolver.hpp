@@ -49,6 +49,9 @@ struct PspgStepResult {
   int factorizations = 0;           ///< numeric LU factorizations (modified Picard reuses earlier factors)
   double correction = 0;            ///< last relative velocity correction |dv| / (|v| + floor)
   std::vector<Vec2> wallReactions;  ///< per particle: force ON the wall BY the fluid (N/m), zero for fluid nodes
+  /// dt sum_e A_e 2 mu eps(v_{n+1}):eps(v_{n+1}) on the last assembled geometry, J/m (free-slip wall nodes with
+  /// their solved tangential velocity): the viscous dissipation of the step (docs/fluid.md "Energy").
+  double viscousDissipation = 0;
   PspgTimings timings;
   std::string message;
 };

@@ -9,11 +9,18 @@ Usage: coupled_report.py OUT_DIR [--peak COLUMN ...] [--reference CSV] [--plot P
   with W_coupler = sum_n f_s . (d_{n+1} - d_n) (the coupler's `interface_work`) and W_solid the structure's own
   external work (`solid_external_work_final`): the work the fluid load does on the structure counted on both sides
   of the interface (it differs by the work of the structure's other loads and reactions, zero for clamped supports).
-- Without gravity, when the columns exist: `coupled_energy_drift` = max_t |E(t) - E_0| / E_0 with
-  E = fluid kinetic + structure kinetic + stored elastic + plastic dissipation and E_0 the fluid's initial kinetic
-  energy (the structure starts at rest); the viscous dissipation is not in the histories, so the drift bounds
-  viscous + numerical dissipation and the energy the fluid's area (mass) change adds. `coupled_energy_final_ratio`
-  = E(t_end) / E_0. (With gravity the fluid's potential energy is not in its history: no energy metric.)
+- When the columns exist (with or without gravity): the energy of the coupled system per accepted step
+  E_c = fluid_energy_balance - fluid_work_on_interface + solid kinetic + stored elastic + plastic dissipation,
+  where fluid_energy_balance = fluid kinetic + fluid potential (relative to t = 0) + viscous dissipation + work of
+  the fluid on all its walls (docs/fluid.md "Energy"): E_c is the fluid's balance with the energy it passes to the
+  structure replaced by what the structure holds and dissipated (work on fixed walls is zero). E_c(0) = the
+  fluid's `energy_initial` (+ `solid_kinetic_energy_initial` when the structure starts moving) and
+  scale = the fluid's `energy_scale` (its K(0) + the range of its potential over the run) + the structure's initial
+  kinetic energy. Metrics: `coupled_energy_initial` = E_c(0), `coupled_energy_scale`,
+  `coupled_energy_max_rise` = max_t (E_c - E_c(0)) / scale (>= 0: t = 0 included),
+  `coupled_energy_drift` = max_t |E_c - E_c(0)| / scale, `coupled_energy_final_ratio` = 1 + (E_c(t_end) - E_c(0)) /
+  scale (= E_c(t_end) / E_c(0) without gravity). The numerical dissipation of the fluid (backward Euler, remeshing)
+  and of the structure shows as a loss; a rise is energy the schemes create (e.g. the area the remesher adds).
 - `coupling_converged_all`, `coupling_iterations_mean`, `coupling_iterations_max`: copied from the coupler's block.
 - `--plot PNG --column COLUMN [--reference CSV]`: the history column against time, with every column of the
   reference CSV (first column = time) on the same axes.
@@ -59,15 +66,37 @@ def relative_mismatch(a, b):
     return abs(a - b) / scale if scale > 0 else 0.0
 
 
-ENERGY_COLUMNS = ("fluid_kinetic_energy", "solid_kinetic_energy", "internal_energy", "plastic_dissipation")
+SOLID_ENERGY_COLUMNS = ("solid_kinetic_energy", "internal_energy", "plastic_dissipation")
+FLUID_ENERGY_COLUMNS = ("fluid_energy_balance", "fluid_work_on_interface")
 
 
 def energy_history(history):
-    """E per row = sum of ENERGY_COLUMNS (rows with an empty cell skipped); [] when a column is missing."""
-    if not all(c in history for c in ENERGY_COLUMNS):
+    """E_c per row (see the module doc; rows with an empty cell skipped); [] when a column is missing."""
+    if not all(c in history for c in SOLID_ENERGY_COLUMNS + FLUID_ENERGY_COLUMNS):
         return []
-    totals = [sum(values) for values in zip(*(history[c] for c in ENERGY_COLUMNS))]
-    return [e for e in totals if not math.isnan(e)]
+    totals = []
+    for balance, interface, *solid in zip(*(history[c] for c in FLUID_ENERGY_COLUMNS + SOLID_ENERGY_COLUMNS)):
+        e = balance - interface + sum(solid)
+        if not math.isnan(e):
+            totals.append(e)
+    return totals
+
+
+def energy_metrics(history, run_metrics):
+    """The coupled_energy_* metrics (module doc), {} without the columns or the fluid's energy metrics."""
+    energy = energy_history(history)
+    if not energy or "energy_initial" not in run_metrics or "energy_scale" not in run_metrics:
+        return {}
+    solid0 = run_metrics.get("solid_kinetic_energy_initial", 0.0)
+    e0 = run_metrics["energy_initial"] + solid0
+    scale = run_metrics["energy_scale"] + solid0
+    if not scale > 0:
+        return {}
+    return {"coupled_energy_initial": e0,
+            "coupled_energy_scale": scale,
+            "coupled_energy_max_rise": max(0.0, max(e - e0 for e in energy)) / scale,
+            "coupled_energy_drift": max(abs(e - e0) for e in energy) / scale,
+            "coupled_energy_final_ratio": 1.0 + (energy[-1] - e0) / scale}
 
 
 def report(summary, history, peaks):
@@ -84,11 +113,7 @@ def report(summary, history, peaks):
     if "interface_work" in run_metrics and "solid_external_work_final" in run_metrics:
         metrics["interface_work_mismatch"] = relative_mismatch(run_metrics["interface_work"],
                                                                run_metrics["solid_external_work_final"])
-    energy = energy_history(history)
-    e0 = run_metrics.get("kinetic_energy_initial", 0.0)
-    if energy and e0 > 0 and "gravity" not in summary.get("effects", []):
-        metrics["coupled_energy_drift"] = max(abs(e - e0) for e in energy) / e0
-        metrics["coupled_energy_final_ratio"] = energy[-1] / e0
+    metrics.update(energy_metrics(history, run_metrics))
     coupling = summary.get("coupling") or {}
     for key in ("converged_all", "iterations_mean", "iterations_max"):
         if key in coupling:
