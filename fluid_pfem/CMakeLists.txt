@@ -13,6 +13,7 @@ add_library(pfsi_fluid STATIC
   Shapes.cpp
   PspgElement.cpp
   PspgSolver.cpp
+  FractionalStep.cpp
   FluidMeasures.cpp
   FluidScene.cpp
   FluidSimulation.cpp

@@ -49,6 +49,9 @@ void readSolver(const JsonView& fluid, FluidScene& s) {
   }
   s.solver.surfacePressure = fluid.number("surface_pressure", 0.0, Range{});
   s.solver.freeSlip = fluid.choice("wall_slip", "no_slip", {"no_slip", "free_slip"}) == "free_slip";
+  s.solver.scheme = fluid.choice("scheme", "fractional_step", {"fractional_step", "monolithic"}) == "monolithic"
+                        ? FluidScheme::Monolithic
+                        : FluidScheme::FractionalStep;
   if (auto picard = fluid.optionalObject("picard")) {
     picard->allowOnly({"tolerance", "max_iterations", "configuration"});
     s.solver.midpointGeometry = picard->choice("configuration", "end_of_step", {"end_of_step", "midpoint"}) == "midpoint";
@@ -184,7 +187,7 @@ FluidScene readFluidScene(const Json& scene) {
   s.name = root.string("name");
   s.time = readTime(root.object("time"));
   const JsonView fluid = root.object("fluid");
-  fluid.allowOnly({"solver", "bodies", "walls", "gravity", "surface_pressure", "wall_slip", "picard", "alpha",
+  fluid.allowOnly({"solver", "scheme", "bodies", "walls", "gravity", "surface_pressure", "wall_slip", "picard", "alpha",
                    "remesh", "probes", "target", "steady", "front"});
   s.geometry = readFluidGeometry(fluid);
   readWallFlags(fluid, s);

@@ -14,9 +14,14 @@ namespace {
 
 /// Refactorize when a Picard correction was more than this fraction of the previous one.
 constexpr double kRefactorRatio = 0.25;
+/// Fractional step: BiCGSTAB iterations allowed per Picard iteration.
+constexpr int kSplitMaxIterations = 300;
 
-double secondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+/// The solver's timers are CPU time of the calling thread: on the shared machine wall time mostly measures the load.
+using Clock = ThreadCpuClock;
+
+double secondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
 /// Nodal loads of p_ext on the free-surface edges (boundary edges of the kept triangles that are not wall-wall).
@@ -103,6 +108,9 @@ void PspgSolver::numberUnknowns(const Particles& particles, const FluidMesh& mes
     }
     if (!mesh.freeSurface[a]) d.pressure = next++;
   }
+  m_isPressure.assign(next, 0);
+  for (const NodeDofs& d : m_dofs)
+    if (d.pressure >= 0) m_isPressure[d.pressure] = 1;
   // Velocity history v_n: particles.v, except at free-slip wall particles (particles.v is the wall's velocity):
   // normal part the wall's, tangential part the mean v_n of the fluid particles sharing a triangle with it (the
   // wall's own if there are none).
@@ -127,34 +135,103 @@ void PspgSolver::numberUnknowns(const Particles& particles, const FluidMesh& mes
 }
 
 void PspgSolver::buildPattern(const FluidMesh& mesh) {
-  std::vector<Eigen::Triplet<double>> triplets;
-  triplets.reserve(mesh.triangles.size() * 81);
-  auto globalIndex = [&](int node, int slot) {
-    return slot < 2 ? m_dofs[node].velocity[slot] : m_dofs[node].pressure;
-  };
+  // Node-block pattern: unknown (b, j) couples with every unknown of every node sharing a triangle with b (b
+  // included). Unknowns are numbered node by node in node order, so a column's rows are its node's neighbours'
+  // unknowns in neighbour order: the compressed pattern comes out sorted without triplets or a sort of entries.
+  const std::size_t n = m_dofs.size();
+  m_unknownsOf.assign(n * 3, -1);  // per node: [vx, vy, p] global index or -1
+  m_unknownCount.assign(n, 0);
+  for (std::size_t a = 0; a < n; ++a) {
+    const NodeDofs& d = m_dofs[a];
+    const int ids[3] = {d.velocity[0], d.velocity[1], d.pressure};
+    for (int j = 0; j < 3; ++j)
+      if (ids[j] >= 0) m_unknownsOf[3 * a + m_unknownCount[a]++] = ids[j];
+  }
+  // Adjacency in compressed form: 3 candidate entries per triangle corner, then sorted and deduplicated per node.
+  m_adjacencyStart.assign(n + 1, 0);
   for (const auto& t : mesh.triangles)
-    for (int r = 0; r < 9; ++r)
-      for (int c = 0; c < 9; ++c) {
-        const int gr = r < 6 ? globalIndex(t[r / 2], r % 2) : globalIndex(t[r - 6], 2);
-        const int gc = c < 6 ? globalIndex(t[c / 2], c % 2) : globalIndex(t[c - 6], 2);
-        if (gr >= 0 && gc >= 0) triplets.emplace_back(gr, gc, 1.0);
-      }
+    for (int a : t) m_adjacencyStart[a + 1] += 3;
+  for (std::size_t a = 0; a < n; ++a) m_adjacencyStart[a + 1] += m_adjacencyStart[a];
+  m_adjacency.resize(m_adjacencyStart[n]);
+  {
+    std::vector<int> fill(m_adjacencyStart.begin(), m_adjacencyStart.end() - 1);
+    for (const auto& t : mesh.triangles)
+      for (int a : t)
+        for (int b : t) m_adjacency[fill[a]++] = b;
+  }
+  int write = 0;
+  for (std::size_t a = 0; a < n; ++a) {
+    const int begin = m_adjacencyStart[a], end = m_adjacencyStart[a + 1];
+    std::sort(m_adjacency.begin() + begin, m_adjacency.begin() + end);
+    m_adjacencyStart[a] = write;
+    for (int k = begin; k < end; ++k)
+      if (k == begin || m_adjacency[k] != m_adjacency[k - 1]) m_adjacency[write++] = m_adjacency[k];
+  }
+  m_adjacencyStart[n] = write;
+  m_adjacency.resize(write);
+  // Offset of neighbour k of node b within b's columns, and the column length of b.
+  m_neighbourOffset.resize(write);
+  std::vector<int> columnLength(n, 0);
+  for (std::size_t b = 0; b < n; ++b) {
+    int offset = 0;
+    for (int k = m_adjacencyStart[b]; k < m_adjacencyStart[b + 1]; ++k) {
+      m_neighbourOffset[k] = offset;
+      offset += m_unknownCount[m_adjacency[k]];
+    }
+    columnLength[b] = offset;
+  }
+  std::size_t nonZeros = 0;
+  for (std::size_t b = 0; b < n; ++b) nonZeros += static_cast<std::size_t>(columnLength[b]) * m_unknownCount[b];
   m_matrix.resize(m_unknowns, m_unknowns);
-  m_matrix.setFromTriplets(triplets.begin(), triplets.end());
-  m_matrix.makeCompressed();
+  m_matrix.resizeNonZeros(static_cast<Eigen::Index>(nonZeros));
+  int* outer = m_matrix.outerIndexPtr();
+  int* inner = m_matrix.innerIndexPtr();
+  outer[0] = 0;
+  int column = 0, position = 0;
+  for (std::size_t b = 0; b < n; ++b)
+    for (int j = 0; j < m_unknownCount[b]; ++j, ++column) {
+      for (int k = m_adjacencyStart[b]; k < m_adjacencyStart[b + 1]; ++k) {
+        const int a = m_adjacency[k];
+        for (int i = 0; i < m_unknownCount[a]; ++i) inner[position++] = m_unknownsOf[3 * a + i];
+      }
+      outer[column + 1] = position;
+    }
+  std::fill(m_matrix.valuePtr(), m_matrix.valuePtr() + nonZeros, 0.0);
+  // Slots: element entry (r, c) -> position in the value array.
   m_slots.assign(mesh.triangles.size() * 81, -1);
-  const int* outer = m_matrix.outerIndexPtr();
-  const int* inner = m_matrix.innerIndexPtr();
   for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
     const auto& t = mesh.triangles[e];
-    for (int r = 0; r < 9; ++r)
-      for (int c = 0; c < 9; ++c) {
-        const int gr = r < 6 ? globalIndex(t[r / 2], r % 2) : globalIndex(t[r - 6], 2);
-        const int gc = c < 6 ? globalIndex(t[c / 2], c % 2) : globalIndex(t[c - 6], 2);
-        if (gr < 0 || gc < 0) continue;
-        const int* pos = std::lower_bound(inner + outer[gc], inner + outer[gc + 1], gr);
-        m_slots[e * 81 + r * 9 + c] = static_cast<int>(pos - inner);
+    // Position of node t[a] among the neighbours of node t[b], and the index of each element slot in its node's
+    // unknown list (-1: not an unknown).
+    int neighbour[3][3];
+    for (int b = 0; b < 3; ++b)
+      for (int a = 0; a < 3; ++a) {
+        int k = m_adjacencyStart[t[b]];
+        while (m_adjacency[k] != t[a]) ++k;
+        neighbour[b][a] = k;
       }
+    int within[9];
+    for (int r = 0; r < 9; ++r) {
+      const int node = r < 6 ? t[r / 2] : t[r - 6];
+      const NodeDofs& d = m_dofs[node];
+      const int kind = r < 6 ? r % 2 : 2;
+      const int id = kind < 2 ? d.velocity[kind] : d.pressure;
+      within[r] = -1;
+      if (id < 0) continue;
+      for (int i = 0; i < m_unknownCount[node]; ++i)
+        if (m_unknownsOf[3 * node + i] == id) within[r] = i;
+    }
+    for (int c = 0; c < 9; ++c) {
+      if (within[c] < 0) continue;
+      const int b = c < 6 ? c / 2 : c - 6;
+      const NodeDofs& d = m_dofs[t[b]];
+      const int gc = c < 6 ? d.velocity[c % 2] : d.pressure;
+      for (int r = 0; r < 9; ++r) {
+        if (within[r] < 0) continue;
+        const int a = r < 6 ? r / 2 : r - 6;
+        m_slots[e * 81 + r * 9 + c] = outer[gc] + m_neighbourOffset[neighbour[b][a]] + within[r];
+      }
+    }
   }
 }
 
@@ -263,11 +340,63 @@ std::vector<Vec2> PspgSolver::reactions(const Particles& particles, const FluidM
   return force;
 }
 
+bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh,
+                            const std::vector<FluidProperties>& bodies, const PspgSettings& settings, double dt,
+                            const std::vector<Vec2>& x, int iteration, Eigen::VectorXd& u, PspgStepResult& result) {
+  auto start = Clock::now();
+  if (iteration == 1) {
+    // Once per step: the pressure Laplacian on the first iterate's configuration, and the start (v_n, p_n).
+    std::vector<double> density(mesh.triangles.size());
+    double densitySum = 0;
+    for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
+      density[e] = elementProperties(particles, mesh.triangles[e], bodies).density;
+      densitySum += density[e];
+    }
+    std::vector<int> nodePressure(particles.size(), -1);
+    u.setZero(m_unknowns);
+    double hSum = 0;
+    int nodes = 0;
+    for (std::size_t a = 0; a < particles.size(); ++a) {
+      if (!mesh.inMesh[a]) continue;
+      const NodeDofs& d = m_dofs[a];
+      nodePressure[a] = d.pressure;
+      if (d.pressure >= 0) u(d.pressure) = particles.p[a];
+      for (int j = 0; j < 2; ++j)
+        if (d.velocity[j] >= 0) u(d.velocity[j]) = d.basis.col(j).dot(particles.v[a] - d.fixedVelocity);
+      hSum += particles.h[a];
+      ++nodes;
+    }
+    m_continuityScale = mesh.triangles.empty() || nodes == 0
+                            ? 1.0
+                            : densitySum / static_cast<double>(mesh.triangles.size()) * (hSum / nodes) / dt;
+    if (!m_split.setup(m_matrix, m_isPressure, x, mesh.triangles, density, nodePressure, dt,
+                       &result.timings.analysis, &result.timings.factorization)) {
+      result.status = SolveStatus::LinearSolveFailed;
+      result.message = "CHOLMOD could not factorize the pressure Laplacian (a fluid region without a free surface?)";
+      return false;
+    }
+    ++result.factorizations;
+    start = Clock::now();
+  }
+  // The linear residual only needs to be well below the Picard tolerance.
+  const double tolerance = std::max(1e-6 * settings.picardTolerance, 1e-14);
+  const int its = m_split.solve(m_matrix, m_rhs, u, tolerance, kSplitMaxIterations, m_continuityScale);
+  result.timings.solve += secondsSince(start);
+  if (its < 0) {
+    result.status = SolveStatus::LinearSolveFailed;
+    result.message = "the fractional-step BiCGSTAB did not converge in " + std::to_string(kSplitMaxIterations) +
+                     " iterations (Picard iteration " + std::to_string(iteration) + ")";
+    return false;
+  }
+  result.linearIterations += its;
+  return true;
+}
+
 PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
                                 const std::vector<FluidProperties>& bodies, const PspgSettings& settings, double dt) {
   PspgStepResult result;
   const std::size_t n = particles.size();
-  auto start = std::chrono::steady_clock::now();
+  auto start = Clock::now();
   numberUnknowns(particles, mesh, settings);
   buildPattern(mesh);
   result.timings.assembly += secondsSince(start);
@@ -295,7 +424,7 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
     for (std::size_t a = 0; a < n; ++a)
       x[a] = particles.x[a] + theta * dt * (particles.isWall(a) ? particles.v[a] : v[a]);
     vAssembled = v;
-    start = std::chrono::steady_clock::now();
+    start = Clock::now();
     const bool valid = assemble(particles, mesh, bodies, settings, dt, x, v);
     result.timings.assembly += secondsSince(start);
     if (!valid) {
@@ -303,8 +432,11 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
       result.message = "an element turned inside out on the moved mesh (Picard iteration " + std::to_string(k) + ")";
       return result;
     }
+    if (settings.scheme == FluidScheme::FractionalStep) {
+      if (!solveSplit(particles, mesh, bodies, settings, dt, x, k, u, result)) return result;
+    } else {
     if (!analyzed) {
-      start = std::chrono::steady_clock::now();
+      start = Clock::now();
       m_lu.analyzePattern(m_matrix);
       result.timings.analysis += secondsSince(start);
       analyzed = true;
@@ -313,7 +445,7 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
     // shrinking fast (u += LU^-1 (b - A_k u) has the same fixed point); otherwise refactorize this iterate.
     const bool refactorize = k == 1 || previousRatio > kRefactorRatio;
     if (refactorize) {
-      start = std::chrono::steady_clock::now();
+      start = Clock::now();
       m_lu.factorize(m_matrix);
       result.timings.factorization += secondsSince(start);
       ++result.factorizations;
@@ -323,7 +455,7 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
         return result;
       }
     }
-    start = std::chrono::steady_clock::now();
+    start = Clock::now();
     if (refactorize)
       u = m_lu.solve(m_rhs);
     else
@@ -332,6 +464,7 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
       u += m_lu.solve(residual);
     }
     result.timings.solve += secondsSince(start);
+    }
     if (!u.allFinite()) {
       result.status = SolveStatus::NotFinite;
       result.message = "the linear solve returned NaN or Inf";

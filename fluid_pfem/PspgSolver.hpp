@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "common/Status.hpp"
+#include "fluid_pfem/FractionalStep.hpp"
 #include "fluid_pfem/Particles.hpp"
 #include "fluid_pfem/PspgElement.hpp"
 
@@ -24,7 +25,14 @@ struct FluidProperties {
   double viscosity = 0;   ///< Pa s
 };
 
+/// How the coupled (v, p) system of a Picard iteration is solved (scene `fluid.scheme`, docs/fluid.md).
+enum class FluidScheme {
+  Monolithic,      ///< sparse LU (UMFPACK) of the whole (v, p) matrix, factors reused across Picard iterations
+  FractionalStep,  ///< pressure split: lumped predictor, CHOLMOD pressure Poisson, correction (FractionalStep.hpp)
+};
+
 struct PspgSettings {
+  FluidScheme scheme = FluidScheme::Monolithic;
   double picardTolerance = 1e-6;  ///< converged when |dv| <= tol (|v| + N^(1/2) h_mean / dt)
   int picardMaxIterations = 25;
   bool freeSlip = false;          ///< walls constrain the normal velocity only
@@ -38,15 +46,16 @@ struct PspgSettings {
 /// Cost of the parts of one step, seconds.
 struct PspgTimings {
   double assembly = 0;
-  double analysis = 0;       ///< symbolic LU analysis (once per step)
-  double factorization = 0;  ///< numeric LU factorizations (once per Picard iteration)
-  double solve = 0;          ///< triangular solves
+  double analysis = 0;       ///< symbolic analysis (LU, or the split's Cholesky; once per step)
+  double factorization = 0;  ///< numeric factorizations
+  double solve = 0;          ///< triangular solves (fractional step: the preconditioned BiCGSTAB iterations)
 };
 
 struct PspgStepResult {
   SolveStatus status = SolveStatus::Converged;
   int iterations = 0;
-  int factorizations = 0;           ///< numeric LU factorizations (modified Picard reuses earlier factors)
+  int factorizations = 0;           ///< numeric factorizations (LU of (v, p), or of the split's pressure Laplacian)
+  int linearIterations = 0;         ///< fractional step: BiCGSTAB iterations summed over the Picard iterations
   double correction = 0;            ///< last relative velocity correction |dv| / (|v| + floor)
   std::vector<Vec2> wallReactions;  ///< per particle: force ON the wall BY the fluid (N/m), zero for fluid nodes
   /// dt sum_e A_e 2 mu eps(v_{n+1}):eps(v_{n+1}) on the last assembled geometry, J/m (free-slip wall nodes with
@@ -89,6 +98,11 @@ class PspgSolver {
                 const PspgSettings& settings, double dt, const std::vector<Vec2>& x, const std::vector<Vec2>& v);
   /// Add an element's (transformed) matrix and right-hand side at its unknowns `index` (-1: none).
   void scatter(std::size_t element, const int* index, const ElementMatrix& A, const ElementVector& f, double* values);
+  /// Fractional step: solve this iteration's system into u (warm start: the previous iterate; iteration 1 sets up
+  /// the split and starts from v_n, p_n). On failure fills result's status and message and returns false.
+  bool solveSplit(const Particles& particles, const FluidMesh& mesh, const std::vector<FluidProperties>& bodies,
+                  const PspgSettings& settings, double dt, const std::vector<Vec2>& x, int iteration,
+                  Eigen::VectorXd& u, PspgStepResult& result);
   std::vector<Vec2> reactions(const Particles& particles, const FluidMesh& mesh,
                               const std::vector<FluidProperties>& bodies, const PspgSettings& settings, double dt,
                               const std::vector<Vec2>& x, const std::vector<Vec2>& vTau,
@@ -102,7 +116,12 @@ class PspgSolver {
   Eigen::SparseMatrix<double> m_matrix;
   Eigen::VectorXd m_rhs;
   std::vector<int> m_slots;  ///< per element 81 positions into m_matrix's value array (-1: not an unknown pair)
+  // buildPattern's work arrays (kept: no allocation per step once sized).
+  std::vector<int> m_unknownsOf, m_unknownCount, m_adjacencyStart, m_adjacency, m_neighbourOffset;
   Eigen::UmfPackLU<Eigen::SparseMatrix<double>> m_lu;
+  std::vector<char> m_isPressure;  ///< per unknown: a pressure (else a velocity component)
+  PressureSplit m_split;
+  double m_continuityScale = 1;  ///< weight of the continuity rows in the split's residual: rho h / dt
 };
 
 }  // namespace pfsi::fluid

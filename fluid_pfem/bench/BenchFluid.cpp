@@ -2,19 +2,24 @@
 // (issue 3 "Speed"; docs/performance.md "Fluid"). Column W x 2W (W = 0.146 m) at the left wall of a tank 4W
 // wide; h chosen so that the column holds about N particles; dt = 1e-3 s scaled with h.
 //
-//   bench_fluid [--sizes 1000,4000,16000,64000] [--steps 5] [--remesh-only]
-//   bench_fluid --flow SECONDS [--h H]
+//   bench_fluid [--sizes 1000,4000,16000,64000] [--steps 5] [--remesh-only] [--solver monolithic|fractional_step|both]
+//   bench_fluid --flow SECONDS [--h H] [--solver monolithic|fractional_step]
 //
 // Per size (medians over the steps): remesh split into triangulation / alpha shape and boundary / add-remove, the bare CGAL Delaunay of
-// the same points measured in the same run, their ratio, and (unless --remesh-only) per step: assembly, linear
-// solve (analysis + factorization + triangular solves), other, Picard iterations; peak memory (getrusage); and
-// the growth exponent of the step time fitted over the sizes (least squares on log t = a + b log N).
+// the same points measured in the same run, their ratio, and (unless --remesh-only) per step and per solver (both by
+// default, side by side, each size and solver in its own forked process so that peak memory is its own): assembly,
+// linear solve (analysis + factorization + solves), other, Picard iterations, BiCGSTAB iterations of the fractional
+// step; peak memory (getrusage of that process); and the growth exponent of the step time fitted over the sizes
+// (least squares on log t = a + b log N). All step times are CPU time of the process (the machine is shared: wall
+// time mostly measures the load); the remesher's own wall-clock split is rescaled to the CPU time of the remesh.
 // --flow runs the classic dam break (h = W/20 unless --h, dt = 1e-3 s) for SECONDS and splits the fluid-area
 // change of every step into the part made by the solver's motion (old connectivity on the moved particles) and
 // the part made by remeshing, the latter into the alpha shape alone (same particles, no addition/removal) and
 // node addition/removal.
 
 #include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -37,9 +42,19 @@ namespace {
 struct Row {
   std::size_t particles = 0;
   double triangulation = 0, alphaShape = 0, addRemove = 0, bare = 0;
-  double assembly = 0, linearSolve = 0, other = 0, step = 0, picard = 0;
+  double assembly = 0, linearSolve = 0, other = 0, step = 0, picard = 0, linearIterations = 0;
   long peakKb = 0;
+  int failures = 0;
 };
+
+/// CPU time of the process, s.
+double cpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+const char* schemeName(FluidScheme s) { return s == FluidScheme::Monolithic ? "monolithic" : "fractional_step"; }
 
 FluidGeometry damBreak(double h) {
   const double w = 0.146;
@@ -58,10 +73,6 @@ FluidGeometry damBreak(double h) {
   tank.spacing = h;
   g.walls.push_back(tank);
   return g;
-}
-
-double seconds(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 std::vector<long> parseSizes(const std::string& s) {
@@ -104,7 +115,72 @@ std::array<double, 3> areaByWallVertices(const Particles& particles, const Fluid
 }
 
 /// Area budget of a dam-break flow: solver part, remeshing part (alpha shape, addition/removal).
-int runFlow(double endTime, double h) {
+/// Remesh + step `steps` times at size `target` with one solver; medians of the parts.
+Row measureSize(double w, long target, int steps, bool remeshOnly, FluidScheme scheme) {
+  const double h = w * std::sqrt(2.0 / static_cast<double>(target));
+  const double dt = 1e-3 * h / (w / 20);
+  Particles particles;
+  buildParticles(damBreak(h), particles);
+  FluidMesh mesh;
+  RemeshSettings remeshSettings;
+  remeshSettings.domainMin = {-w, -w};
+  remeshSettings.domainMax = {5 * w, 4 * w};
+  remesh(particles, mesh, remeshSettings);
+  const std::vector<FluidProperties> bodies = {{1000, 1e-3}};
+  PspgSettings solverSettings;
+  solverSettings.scheme = scheme;
+  PspgSolver solver;
+  Row row;
+  // Per-step samples; the table shows medians (robust to a shared, loaded machine).
+  std::vector<std::vector<double>> samples(10);
+  for (int s = 0; s < steps; ++s) {
+    const double c0 = cpuSeconds();
+    const RemeshStats rs = remesh(particles, mesh, remeshSettings);
+    const double remeshCpu = cpuSeconds() - c0;
+    // The remesher times its parts by the wall clock: rescale them to the remesh's CPU time.
+    const double wallParts = rs.triangulationSeconds + rs.alphaShapeSeconds + rs.addRemoveSeconds;
+    const double toCpu = wallParts > 0 ? remeshCpu / wallParts : 0;
+    samples[0].push_back(toCpu * rs.triangulationSeconds);
+    samples[1].push_back(toCpu * rs.alphaShapeSeconds);
+    samples[2].push_back(toCpu * rs.addRemoveSeconds);
+    const double c1 = cpuSeconds();
+    bareDelaunaySeconds(particles.x);
+    samples[3].push_back(cpuSeconds() - c1);
+    if (remeshOnly) continue;
+    const double c2 = cpuSeconds();
+    const PspgStepResult r = solver.step(particles, mesh, bodies, solverSettings, dt);
+    const double total = remeshCpu + cpuSeconds() - c2;
+    if (r.status != pfsi::SolveStatus::Converged) {
+      std::fprintf(stderr, "N=%ld %s step %d: %s %s\n", target, schemeName(scheme), s, pfsi::toString(r.status),
+                   r.message.c_str());
+      ++row.failures;
+    }
+    const double linear = r.timings.analysis + r.timings.factorization + r.timings.solve;
+    samples[4].push_back(r.timings.assembly);
+    samples[5].push_back(linear);
+    samples[6].push_back(total - r.timings.assembly - linear - remeshCpu);
+    samples[7].push_back(total);
+    samples[8].push_back(static_cast<double>(r.iterations));
+    samples[9].push_back(static_cast<double>(r.linearIterations));
+  }
+  row.triangulation = median(samples[0]);
+  row.alphaShape = median(samples[1]);
+  row.addRemove = median(samples[2]);
+  row.bare = median(samples[3]);
+  row.assembly = median(samples[4]);
+  row.linearSolve = median(samples[5]);
+  row.other = median(samples[6]);
+  row.step = median(samples[7]);
+  row.picard = median(samples[8]);
+  row.linearIterations = median(samples[9]);
+  row.particles = particles.size();
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  row.peakKb = usage.ru_maxrss;
+  return row;
+}
+
+int runFlow(double endTime, double h, FluidScheme scheme) {
   const double w = 0.146, dt = 1e-3;
   Particles particles;
   buildParticles(damBreak(h), particles);
@@ -118,17 +194,19 @@ int runFlow(double endTime, double h) {
   const double area0 = meshArea(particles, mesh);
   const std::vector<FluidProperties> bodies = {{1000, 1e-3}};
   PspgSettings solverSettings;
+  solverSettings.scheme = scheme;
   PspgSolver solver;
   double bySolver = 0, byAlpha = 0, byAddRemove = 0, stepSeconds = 0, lastArea = area0;
   int added = 0, removed = 0, picard = 0;
   const int steps = static_cast<int>(std::lround(endTime / dt));
+  std::printf("solver %s\n", schemeName(scheme));
   std::printf("dam break W = %.3f m, h = %.5f m, dt = %.0e s; area budget relative to A0 = %.6f m^2 (%%)\n", w, h, dt,
               area0);
   std::printf("%7s %6s %9s %9s %9s %9s %9s %9s %9s %7s %7s %9s\n", "t", "nodes", "total", "solver", "alpha",
               "add/rm", "rm:0wall", "rm:1wall", "rm:2wall", "added", "removed", "ms/step");
   std::array<double, 3> byKind{0, 0, 0};
   for (int s = 1; s <= steps; ++s) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = cpuSeconds();
     const PspgStepResult r = solver.step(particles, mesh, bodies, solverSettings, dt);
     if (r.status != pfsi::SolveStatus::Converged) {
       std::fprintf(stderr, "step %d: %s %s\n", s, pfsi::toString(r.status), r.message.c_str());
@@ -142,7 +220,7 @@ int runFlow(double endTime, double h) {
     remesh(copy, copyMesh, alphaOnly);
     const double alphaArea = meshArea(copy, copyMesh);
     const RemeshStats rs = remesh(particles, mesh, settings);
-    stepSeconds += seconds(t0);
+    stepSeconds += cpuSeconds() - t0;
     const double after = meshArea(particles, mesh);
     const std::array<double, 3> kindAfter = areaByWallVertices(particles, mesh);
     for (int k = 0; k < 3; ++k) byKind[k] += (kindAfter[k] - kindBefore[k]) / area0;
@@ -168,6 +246,7 @@ int main(int argc, char** argv) {
   std::vector<long> sizes = {1000, 4000, 16000, 64000};
   int steps = 5;
   bool remeshOnly = false;
+  std::vector<FluidScheme> solverChoice = {FluidScheme::Monolithic, FluidScheme::FractionalStep};
   double flowTime = 0, flowH = 0.146 / 20;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -182,88 +261,81 @@ int main(int argc, char** argv) {
     if (arg == "--sizes" && i + 1 < argc) sizes = parseSizes(argv[++i]);
     else if (arg == "--steps" && i + 1 < argc) steps = std::max(1, std::atoi(argv[++i]));
     else if (arg == "--remesh-only") remeshOnly = true;
-    else {
+    else if (arg == "--solver" && i + 1 < argc) {
+      const std::string name = argv[++i];
+      if (name == "monolithic") solverChoice = {FluidScheme::Monolithic};
+      else if (name == "fractional_step") solverChoice = {FluidScheme::FractionalStep};
+      else if (name == "both") solverChoice = {FluidScheme::Monolithic, FluidScheme::FractionalStep};
+      else {
+        std::fprintf(stderr, "--solver: got \"%s\", expected monolithic, fractional_step or both\n", name.c_str());
+        return 2;
+      }
+    } else {
       std::fprintf(stderr,
-                   "usage: bench_fluid [--sizes 1000,4000,16000,64000] [--steps 5] [--remesh-only]\n"
-                   "       bench_fluid --flow SECONDS [--h H]\n");
+                   "usage: bench_fluid [--sizes 1000,4000,16000,64000] [--steps 5] [--remesh-only]"
+                   " [--solver monolithic|fractional_step|both]\n"
+                   "       bench_fluid --flow SECONDS [--h H] [--solver monolithic|fractional_step]\n");
       return 2;
     }
   }
-  if (flowTime > 0) return runFlow(flowTime, flowH);
+  if (flowTime > 0) return runFlow(flowTime, flowH, solverChoice.size() == 1 ? solverChoice[0] : PspgSettings{}.scheme);
   const double w = 0.146;
-  std::vector<Row> rows;
-  for (const long target : sizes) {
-    const double h = w * std::sqrt(2.0 / static_cast<double>(target));
-    const double dt = 1e-3 * h / (w / 20);
-    Particles particles;
-    buildParticles(damBreak(h), particles);
-    FluidMesh mesh;
-    RemeshSettings remeshSettings;
-    remeshSettings.domainMin = {-w, -w};
-    remeshSettings.domainMax = {5 * w, 4 * w};
-    remesh(particles, mesh, remeshSettings);
-    const std::vector<FluidProperties> bodies = {{1000, 1e-3}};
-    PspgSettings solverSettings;
-    PspgSolver solver;
-    // Per-step samples; the table shows medians (robust to a shared, loaded machine).
-    std::vector<std::vector<double>> samples(9);
-    for (int s = 0; s < steps; ++s) {
-      const auto t0 = std::chrono::steady_clock::now();
-      const RemeshStats rs = remesh(particles, mesh, remeshSettings);
-      samples[0].push_back(rs.triangulationSeconds);
-      samples[1].push_back(rs.alphaShapeSeconds);
-      samples[2].push_back(rs.addRemoveSeconds);
-      samples[3].push_back(bareDelaunaySeconds(particles.x));
-      if (remeshOnly) continue;
-      const PspgStepResult r = solver.step(particles, mesh, bodies, solverSettings, dt);
-      const double total = seconds(t0);
-      if (r.status != pfsi::SolveStatus::Converged)
-        std::fprintf(stderr, "N=%ld step %d: %s %s\n", target, s, pfsi::toString(r.status), r.message.c_str());
-      const double linear = r.timings.analysis + r.timings.factorization + r.timings.solve;
-      samples[4].push_back(r.timings.assembly);
-      samples[5].push_back(linear);
-      samples[6].push_back(total - r.timings.assembly - linear - rs.triangulationSeconds - rs.alphaShapeSeconds -
-                           rs.addRemoveSeconds);
-      samples[7].push_back(total);
-      samples[8].push_back(static_cast<double>(r.iterations));
-    }
+  // One forked child per (size, solver): its own peak memory, and a crash or failure of one cannot spoil the others.
+  auto measure = [&](long target, FluidScheme scheme) {
     Row row;
-    row.triangulation = median(samples[0]);
-    row.alphaShape = median(samples[1]);
-    row.addRemove = median(samples[2]);
-    row.bare = median(samples[3]);
-    row.assembly = median(samples[4]);
-    row.linearSolve = median(samples[5]);
-    row.other = median(samples[6]);
-    row.step = median(samples[7]);
-    row.picard = median(samples[8]);
-    row.particles = particles.size();
-    rusage usage{};
-    getrusage(RUSAGE_SELF, &usage);
-    row.peakKb = usage.ru_maxrss;
-    rows.push_back(row);
-  }
+    int fd[2];
+    if (pipe(fd) != 0) return row;
+    const pid_t pid = fork();
+    if (pid == 0) {
+      close(fd[0]);
+      const Row r = measureSize(w, target, steps, remeshOnly, scheme);
+      const ssize_t written = write(fd[1], &r, sizeof r);
+      _exit(written == static_cast<ssize_t>(sizeof r) ? 0 : 1);
+    }
+    close(fd[1]);
+    const ssize_t got = read(fd[0], &row, sizeof row);
+    close(fd[0]);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    if (got != static_cast<ssize_t>(sizeof row)) row.failures = -1;
+    return row;
+  };
+  std::vector<FluidScheme> schemes = solverChoice;
+  if (remeshOnly) schemes = {FluidScheme::Monolithic};
+  std::vector<std::vector<Row>> rowsByScheme(schemes.size());
+  for (const long target : sizes)
+    for (std::size_t k = 0; k < schemes.size(); ++k) rowsByScheme[k].push_back(measure(target, schemes[k]));
 
-  std::printf("dam break, %d step(s) per size, times in ms per step (medians)\n", steps);
-  std::printf("%9s %8s %8s %8s %8s %8s %7s", "particles", "triang", "alpha", "add/rm", "remesh", "bareDT", "ratio");
-  if (!remeshOnly) std::printf(" %9s %9s %8s %9s %7s", "assembly", "linsolve", "other", "step", "picard");
-  std::printf(" %9s\n", "peak_MB");
-  std::vector<double> n, stepTimes, remeshTimes;
-  for (const Row& r : rows) {
-    const double remeshTime = r.triangulation + r.alphaShape + r.addRemove;
-    std::printf("%9zu %8.2f %8.2f %8.2f %8.2f %8.2f %7.2f", r.particles, 1e3 * r.triangulation, 1e3 * r.alphaShape,
-                1e3 * r.addRemove, 1e3 * remeshTime, 1e3 * r.bare, remeshTime / r.bare);
+  std::printf("dam break, %d step(s) per size, CPU ms per step (medians)\n", steps);
+  for (std::size_t k = 0; k < schemes.size(); ++k) {
+    std::printf("%s%s\n", remeshOnly ? "remeshing only" : "solver ", remeshOnly ? "" : schemeName(schemes[k]));
+    std::printf("%9s %8s %8s %8s %8s %8s %7s", "particles", "triang", "alpha", "add/rm", "remesh", "bareDT", "ratio");
     if (!remeshOnly)
-      std::printf(" %9.2f %9.2f %8.2f %9.2f %7.2f", 1e3 * r.assembly, 1e3 * r.linearSolve, 1e3 * r.other, 1e3 * r.step,
-                  r.picard);
-    std::printf(" %9.1f\n", r.peakKb / 1024.0);
-    n.push_back(static_cast<double>(r.particles));
-    stepTimes.push_back(r.step);
-    remeshTimes.push_back(remeshTime);
+      std::printf(" %9s %9s %8s %9s %7s %7s %5s", "assembly", "linsolve", "other", "step", "picard", "krylov", "fail");
+    std::printf(" %9s\n", "peak_MB");
+    std::vector<double> n, stepTimes, remeshTimes;
+    for (const Row& r : rowsByScheme[k]) {
+      const double remeshTime = r.triangulation + r.alphaShape + r.addRemove;
+      std::printf("%9zu %8.2f %8.2f %8.2f %8.2f %8.2f %7.2f", r.particles, 1e3 * r.triangulation, 1e3 * r.alphaShape,
+                  1e3 * r.addRemove, 1e3 * remeshTime, 1e3 * r.bare, r.bare > 0 ? remeshTime / r.bare : 0.0);
+      if (!remeshOnly)
+        std::printf(" %9.2f %9.2f %8.2f %9.2f %7.2f %7.1f %5d", 1e3 * r.assembly, 1e3 * r.linearSolve, 1e3 * r.other,
+                    1e3 * r.step, r.picard, r.linearIterations, r.failures);
+      std::printf(" %9.1f\n", r.peakKb / 1024.0);
+      n.push_back(static_cast<double>(r.particles));
+      stepTimes.push_back(r.step);
+      remeshTimes.push_back(remeshTime);
+    }
+    if (n.size() >= 2) {
+      std::printf("growth exponent (t ~ N^b): remesh b = %.2f", growthExponent(n, remeshTimes));
+      if (!remeshOnly) std::printf(", full step b = %.2f", growthExponent(n, stepTimes));
+      std::printf("\n");
+    }
   }
-  if (rows.size() >= 2) {
-    std::printf("growth exponent (t ~ N^b): remesh b = %.2f", growthExponent(n, remeshTimes));
-    if (!remeshOnly) std::printf(", full step b = %.2f", growthExponent(n, stepTimes));
+  if (!remeshOnly && schemes.size() == 2) {
+    std::printf("step time ratio monolithic / fractional_step:");
+    for (std::size_t i = 0; i < rowsByScheme[0].size(); ++i)
+      std::printf(" %.2f", rowsByScheme[1][i].step > 0 ? rowsByScheme[0][i].step / rowsByScheme[1][i].step : 0.0);
     std::printf("\n");
   }
   return 0;

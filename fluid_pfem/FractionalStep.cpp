@@ -1,0 +1,209 @@
+#include "fluid_pfem/FractionalStep.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "fluid_pfem/PspgElement.hpp"
+
+namespace pfsi::fluid {
+
+namespace {
+
+/// The solver's timers are CPU time of the calling thread: on the shared machine wall time mostly measures the load.
+using Clock = ThreadCpuClock;
+
+double secondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+/// An empty compressed rows x cols matrix with room for nnz entries; outer/inner filled by the caller.
+void shape(Eigen::SparseMatrix<double>& m, int rows, int cols, int nnz) {
+  m.resize(rows, cols);
+  m.resizeNonZeros(nnz);
+  std::fill(m.outerIndexPtr(), m.outerIndexPtr() + cols + 1, 0);
+}
+
+}  // namespace
+
+bool PressureSplit::setup(const SparseMatrix& K, const std::vector<char>& isPressure, const std::vector<Vec2>& x,
+                          const std::vector<std::array<int, 3>>& triangles, const std::vector<double>& elementDensity,
+                          const std::vector<int>& nodePressure, double dt, double* analysisSeconds,
+                          double* factorSeconds) {
+  const int n = static_cast<int>(K.cols());
+  m_isPressure = isPressure;
+  m_velocity.clear();
+  m_pressure.clear();
+  m_local.assign(n, -1);
+  for (int i = 0; i < n; ++i) {
+    m_local[i] = static_cast<int>(isPressure[i] ? m_pressure.size() : m_velocity.size());
+    (isPressure[i] ? m_pressure : m_velocity).push_back(i);
+  }
+  const int nv = static_cast<int>(m_velocity.size()), np = static_cast<int>(m_pressure.size());
+  m_hasPressure = np > 0;
+
+  // Block patterns straight from K's compressed columns: a block's columns are K's columns of one kind in increasing
+  // order and, within a column, its rows are K's rows of one kind in increasing order, so each block comes out
+  // compressed and sorted by one pass over K.
+  const int* outer = K.outerIndexPtr();
+  const int* inner = K.innerIndexPtr();
+  const int nnz = static_cast<int>(K.nonZeros());
+  m_slotBlock.assign(nnz, 0);
+  m_slot.assign(nnz, -1);
+  std::array<int, 4> count{0, 0, 0, 0};  // vv off-diagonal (unused), vp, pv, pp
+  for (int c = 0; c < n; ++c)
+    for (int k = outer[c]; k < outer[c + 1]; ++k) {
+      const int r = inner[k];
+      const int block = (isPressure[r] ? 2 : 0) + (isPressure[c] ? 1 : 0);
+      m_slotBlock[k] = block == 0 && r == c ? 4 : block;
+      if (block != 0) ++count[block];
+    }
+  shape(m_gradient, nv, np, count[1]);
+  shape(m_divergence, np, nv, count[2]);
+  shape(m_laplacian, np, np, count[3]);
+  SparseMatrix* blocks[4] = {nullptr, &m_gradient, &m_divergence, &m_laplacian};
+  std::array<int, 4> fill{0, 0, 0, 0};
+  for (int c = 0; c < n; ++c) {
+    for (int k = outer[c]; k < outer[c + 1]; ++k) {
+      const int r = inner[k];
+      const int block = m_slotBlock[k];
+      if (block == 4) {
+        m_slot[k] = m_local[r];
+        continue;
+      }
+      if (block == 0) continue;
+      m_slot[k] = fill[block];
+      blocks[block]->innerIndexPtr()[fill[block]++] = m_local[r];
+    }
+    // Close the column of the blocks whose columns are of c's kind.
+    for (int block = 1; block < 4; ++block)
+      if (((block & 1) != 0) == static_cast<bool>(isPressure[c]))
+        blocks[block]->outerIndexPtr()[m_local[c] + 1] = fill[block];
+  }
+
+  // Pressure Laplacian P = sum_e (dt / rho_e) A_e gradN_b . gradN_c on the pp pattern.
+  if (!m_hasPressure) return true;
+  double* values = m_laplacian.valuePtr();
+  std::fill(values, values + m_laplacian.nonZeros(), 0.0);
+  const int* pOuter = m_laplacian.outerIndexPtr();
+  const int* pInner = m_laplacian.innerIndexPtr();
+  for (std::size_t e = 0; e < triangles.size(); ++e) {
+    const auto& t = triangles[e];
+    int local[3];
+    bool any = false;
+    for (int a = 0; a < 3; ++a) {
+      const int g = nodePressure[t[a]];
+      local[a] = g >= 0 ? m_local[g] : -1;
+      any = any || g >= 0;
+    }
+    if (!any) continue;
+    const TriangleGeometry geo = triangleGeometry(x[t[0]], x[t[1]], x[t[2]]);
+    const double factor = dt / elementDensity[e] * geo.area;
+    for (int b = 0; b < 3; ++b) {
+      if (local[b] < 0) continue;
+      for (int c = 0; c < 3; ++c) {
+        if (local[c] < 0) continue;
+        const int* pos = std::lower_bound(pInner + pOuter[local[c]], pInner + pOuter[local[c] + 1], local[b]);
+        values[pos - pInner] += factor * geo.gradN.row(b).dot(geo.gradN.row(c));
+      }
+    }
+  }
+  m_cholesky.cholmod().print = 1;  // a singular Laplacian is reported through the status, not printed as a warning
+  auto start = Clock::now();
+  m_cholesky.analyzePattern(m_laplacian);
+  *analysisSeconds += secondsSince(start);
+  start = Clock::now();
+  m_cholesky.factorize(m_laplacian);
+  *factorSeconds += secondsSince(start);
+  return m_cholesky.info() == Eigen::Success;
+}
+
+void PressureSplit::splitBlocks(const SparseMatrix& K) {
+  const double* values = K.valuePtr();
+  const int nnz = static_cast<int>(K.nonZeros());
+  m_inverseDiagonal.setZero(static_cast<Eigen::Index>(m_velocity.size()));
+  double* gradient = m_gradient.valuePtr();
+  double* divergence = m_divergence.valuePtr();
+  for (int k = 0; k < nnz; ++k) {
+    switch (m_slotBlock[k]) {
+      case 1: gradient[m_slot[k]] = values[k]; break;
+      case 2: divergence[m_slot[k]] = values[k]; break;
+      case 4: m_inverseDiagonal(m_slot[k]) = values[k]; break;
+      default: break;
+    }
+  }
+  for (Eigen::Index i = 0; i < m_inverseDiagonal.size(); ++i)
+    m_inverseDiagonal(i) = m_inverseDiagonal(i) != 0 ? 1 / m_inverseDiagonal(i) : 0.0;
+}
+
+Eigen::VectorXd PressureSplit::apply(const Eigen::VectorXd& r) const {
+  const Eigen::Index nv = static_cast<Eigen::Index>(m_velocity.size());
+  const Eigen::Index np = static_cast<Eigen::Index>(m_pressure.size());
+  Eigen::VectorXd y(r.size());
+  // 1. Momentum predictor on the lumped (diagonal) operator.
+  Eigen::VectorXd velocity(nv);
+  for (Eigen::Index i = 0; i < nv; ++i) velocity(i) = m_inverseDiagonal(i) * r(m_velocity[i]);
+  if (np > 0) {
+    // 2. Pressure Poisson: the Schur complement -(S + D A^-1 G) approximated by -P.
+    Eigen::VectorXd rp(np);
+    for (Eigen::Index i = 0; i < np; ++i) rp(i) = r(m_pressure[i]);
+    rp -= m_divergence * velocity;
+    const Eigen::VectorXd pressure = -m_cholesky.solve(rp);
+    // 3. Velocity correction by the pressure gradient.
+    velocity -= m_inverseDiagonal.cwiseProduct(m_gradient * pressure);
+    for (Eigen::Index i = 0; i < np; ++i) y(m_pressure[i]) = pressure(i);
+  }
+  for (Eigen::Index i = 0; i < nv; ++i) y(m_velocity[i]) = velocity(i);
+  return y;
+}
+
+int PressureSplit::solve(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen::VectorXd& u, double tolerance,
+                         int maxIterations, double continuityScale) {
+  splitBlocks(K);
+  const Eigen::Index n = b.size();
+  m_weight.setOnes(n);
+  for (std::size_t i = 0; i < m_pressure.size(); ++i) m_weight(m_pressure[i]) = continuityScale;
+  // BiCGSTAB (van der Vorst 1992), right-preconditioned by the split, on the row-weighted system W K u = W b.
+  const Eigen::VectorXd wb = m_weight.cwiseProduct(b);
+  const double bNorm2 = wb.squaredNorm();
+  Eigen::VectorXd r = wb - m_weight.cwiseProduct(K * u);
+  if (bNorm2 == 0) {
+    u.setZero();
+    return 0;
+  }
+  const double target2 = tolerance * tolerance * bNorm2;
+  if (r.squaredNorm() <= target2) return 0;
+  const Eigen::VectorXd r0 = r;
+  Eigen::VectorXd p = Eigen::VectorXd::Zero(n), v = Eigen::VectorXd::Zero(n);
+  const Eigen::VectorXd inverseWeight = m_weight.cwiseInverse();
+  double rho = 1, alpha = 1, omega = 1;
+  for (int it = 1; it <= maxIterations; ++it) {
+    const double rhoNew = r0.dot(r);
+    if (!std::isfinite(rhoNew) || rhoNew == 0) return -1;
+    const double beta = (rhoNew / rho) * (alpha / omega);
+    rho = rhoNew;
+    p = r + beta * (p - omega * v);
+    const Eigen::VectorXd y = apply(inverseWeight.cwiseProduct(p));
+    v = m_weight.cwiseProduct(K * y);
+    const double r0v = r0.dot(v);
+    if (r0v == 0) return -1;
+    alpha = rho / r0v;
+    const Eigen::VectorXd s = r - alpha * v;
+    if (s.squaredNorm() <= target2) {
+      u += alpha * y;
+      return it;
+    }
+    const Eigen::VectorXd z = apply(inverseWeight.cwiseProduct(s));
+    const Eigen::VectorXd t = m_weight.cwiseProduct(K * z);
+    const double tt = t.squaredNorm();
+    omega = tt > 0 ? t.dot(s) / tt : 0.0;
+    u += alpha * y + omega * z;
+    r = s - omega * t;
+    if (!std::isfinite(r.squaredNorm())) return -1;
+    if (r.squaredNorm() <= target2) return it;
+    if (omega == 0) return -1;
+  }
+  return -1;
+}
+
+}  // namespace pfsi::fluid

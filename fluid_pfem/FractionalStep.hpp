@@ -1,0 +1,90 @@
+#pragma once
+// The fractional-step (pressure-split) linear stage of the Lagrangian PSPG step (docs/fluid.md "Fractional step").
+//
+// PspgSolver assembles, per Picard iteration on the moved configuration x_k, the coupled system
+//     [ A   -G ] [v]   [f_v]        A = M/dt + K (lumped mass + viscosity), G the gradient,
+//     [ -D  -S ] [p] = [f_p]        D = G^T + tau C/dt, S = (tau/rho) L (PSPG).
+// The split replaces its LU by the Chorin-Temam projection of Lagrangian PFEM (Idelsohn-Onate): from a
+// residual r = b - K u of the current iterate
+//     1. momentum predictor   A_d dv* = r_v                          (A_d = diag A: lumped inertia + viscous diagonal)
+//     2. pressure Poisson      (dt/rho) L dp = -(r_p + D dv*)          (SPD, one unknown per non-free-surface node:
+//                                                                     p = p_ext strongly at free-surface nodes; CHOLMOD)
+//     3. velocity correction  dv = dv* + A_d^-1 G dp
+// i.e. one application of the approximate block factorization [A_d 0; -D -P][I -A_d^-1 G; 0 I] with the Schur
+// complement D A^-1 G + S approximated by the compact Laplacian P = sum_e (dt/rho_e) A_e gradN gradN^T. Applied to
+// the (v_n, p_n) start of a step this is the classical incremental projection. Each Picard iteration repeats it,
+// accelerated by BiCGSTAB, until the coupled residual is small, so the step converges to the same fixed point as the
+// monolithic LU (the splitting error is iterated away, not left in the solution): same accuracy, without the
+// factorization of the (v, p) matrix. The Laplacian is analyzed and factorized once per step (the connectivity is
+// fixed within a step) on the configuration of the first Picard iterate; later iterations only solve with it.
+
+#include <Eigen/CholmodSupport>
+#include <Eigen/Sparse>
+#include <array>
+#include <chrono>
+#include <ctime>
+#include <vector>
+
+#include "fluid_pfem/Particles.hpp"
+
+namespace pfsi::fluid {
+
+/// std::chrono clock of the calling thread's CPU time (the solver timers: robust to a loaded machine).
+struct ThreadCpuClock {
+  using duration = std::chrono::nanoseconds;
+  using rep = duration::rep;
+  using period = duration::period;
+  using time_point = std::chrono::time_point<ThreadCpuClock>;
+  static constexpr bool is_steady = true;
+  static time_point now() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return time_point(duration(static_cast<rep>(ts.tv_sec) * 1000000000 + ts.tv_nsec));
+  }
+};
+
+class PressureSplit {
+ public:
+  using SparseMatrix = Eigen::SparseMatrix<double>;
+
+  /// Once per step, before the first solve: the pattern of the coupled matrix K (compressed, column-major), which
+  /// unknowns are pressures, and the pressure Laplacian on the configuration x (nodePressure: pressure unknown of
+  /// each node, -1 where p is prescribed). Builds the block patterns, analyzes and factorizes P. Returns false if
+  /// P cannot be factorized (a fluid region without a free surface: pressure defined up to a constant).
+  bool setup(const SparseMatrix& K, const std::vector<char>& isPressure, const std::vector<Vec2>& x,
+             const std::vector<std::array<int, 3>>& triangles, const std::vector<double>& elementDensity,
+             const std::vector<int>& nodePressure, double dt, double* analysisSeconds, double* factorSeconds);
+
+  /// Solve K u = b (K with setup()'s pattern, new values) by BiCGSTAB preconditioned by the split, from the initial
+  /// guess in u, until |b - K u| <= tolerance |b| with the continuity rows weighted by `continuityScale` (makes a
+  /// velocity error count alike in the momentum and continuity rows). Returns the BiCGSTAB iterations, or -1 on a
+  /// breakdown / not converged in maxIterations.
+  int solve(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen::VectorXd& u, double tolerance, int maxIterations,
+            double continuityScale);
+
+  /// The pressure Laplacian P of the last setup() (rows/columns: the pressure unknowns in increasing global order).
+  const SparseMatrix& laplacian() const { return m_laplacian; }
+
+  /// One application of the split to a residual r of K: y ~ K^-1 r (predictor, Poisson, correction).
+  Eigen::VectorXd apply(const Eigen::VectorXd& r) const;
+
+ private:
+  /// Copy the values of K's off-diagonal blocks and the inverse velocity diagonal (every Picard iteration).
+  void splitBlocks(const SparseMatrix& K);
+
+  std::vector<int> m_velocity;  ///< global index of each velocity unknown
+  std::vector<int> m_pressure;  ///< global index of each pressure unknown
+  std::vector<int> m_local;     ///< global -> index within its block
+  std::vector<char> m_isPressure;
+  SparseMatrix m_gradient;      ///< K_vp block (= -G), velocity rows x pressure columns
+  SparseMatrix m_divergence;    ///< K_pv block (= -D), pressure rows x velocity columns
+  std::vector<int> m_slotBlock; ///< per nonzero of K: 0 vv off-diagonal, 1 vp, 2 pv, 3 pp, 4 vv diagonal
+  std::vector<int> m_slot;      ///< per nonzero of K: position in its block's value array (4: velocity index)
+  Eigen::VectorXd m_inverseDiagonal;  ///< 1 / A_ii per velocity unknown
+  Eigen::VectorXd m_weight;     ///< per unknown: 1 for momentum rows, continuityScale for continuity rows
+  SparseMatrix m_laplacian;     ///< P on the pressure unknowns
+  Eigen::CholmodSimplicialLLT<SparseMatrix, Eigen::Lower> m_cholesky;
+  bool m_hasPressure = false;
+};
+
+}  // namespace pfsi::fluid

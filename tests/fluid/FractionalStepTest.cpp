@@ -1,0 +1,250 @@
+// Unit tests of the fractional-step (pressure-split) solve of the PSPG step (fluid_pfem/FractionalStep.hpp):
+// the pressure Laplacian on known fields, patch tests (hydrostatic, free fall, uniform sliding exact), and the
+// split's fixed point = the monolithic LU's on configurations that exercise every boundary condition.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "GridMesh.hpp"
+#include "fluid_pfem/FractionalStep.hpp"
+#include "fluid_pfem/PspgSolver.hpp"
+
+using namespace pfsi::fluid;
+using pfsi::SolveStatus;
+
+namespace {
+
+Vec2 totalWallForce(const PspgStepResult& r) {
+  Vec2 f = Vec2::Zero();
+  for (const Vec2& w : r.wallReactions) f += w;
+  return f;
+}
+
+PspgSettings splitSettings() {
+  PspgSettings s;
+  s.scheme = FluidScheme::FractionalStep;
+  return s;
+}
+
+/// Run one step with each scheme from the same state; returns the largest differences of v (relative to the
+/// largest |v|, or 1 m/s), p (relative to the largest |p|, or 1 Pa) and wall forces (relative to the largest).
+struct Difference {
+  double velocity = 0, pressure = 0, force = 0;
+};
+Difference compareSchemes(const Particles& start, const FluidMesh& mesh, const std::vector<FluidProperties>& bodies,
+                          PspgSettings settings, double dt) {
+  Particles mono = start, split = start;
+  PspgSolver a, b;
+  settings.scheme = FluidScheme::Monolithic;
+  const PspgStepResult ra = a.step(mono, mesh, bodies, settings, dt);
+  settings.scheme = FluidScheme::FractionalStep;
+  const PspgStepResult rb = b.step(split, mesh, bodies, settings, dt);
+  EXPECT_EQ(ra.status, SolveStatus::Converged) << ra.message;
+  EXPECT_EQ(rb.status, SolveStatus::Converged) << rb.message;
+  double vMax = 1, pMax = 1, fMax = 1e-12;
+  for (std::size_t i = 0; i < mono.size(); ++i) {
+    vMax = std::max(vMax, mono.v[i].norm());
+    pMax = std::max(pMax, std::abs(mono.p[i]));
+    fMax = std::max(fMax, ra.wallReactions[i].norm());
+  }
+  Difference d;
+  for (std::size_t i = 0; i < mono.size(); ++i) {
+    d.velocity = std::max(d.velocity, (mono.v[i] - split.v[i]).norm() / vMax);
+    d.pressure = std::max(d.pressure, std::abs(mono.p[i] - split.p[i]) / pMax);
+    d.force = std::max(d.force, (ra.wallReactions[i] - rb.wallReactions[i]).norm() / fMax);
+  }
+  return d;
+}
+
+}  // namespace
+
+TEST(FractionalStep, PressureLaplacianIsExactOnLinearAndQuadraticFields) {
+  // 5 x 5 squares of side h, every node a pressure unknown except the corner node 0 (p prescribed there, so
+  // that P is definite). P = (dt/rho) sum_e A grad N grad N^T is the 5-point stencil on this grid: zero on a linear
+  // field and -(dt/rho) 4 h^2 on x^2 + y^2 (its Laplacian 4 times the nodal area h^2) at nodes away from node 0.
+  const int nx = 5;
+  const double h = 0.1, dt = 1e-3, rho = 1000;
+  Particles particles;
+  FluidMesh mesh;
+  test::makeGrid(nx, nx, h, {false, false, false, false}, particles, mesh);
+  const int n = static_cast<int>(particles.size());
+  std::vector<int> nodePressure(n);
+  for (int a = 0; a < n; ++a) nodePressure[a] = a - 1;  // node 0 prescribed
+  std::vector<Eigen::Triplet<double>> triplets;
+  for (const auto& t : mesh.triangles)
+    for (int a : t)
+      for (int b : t)
+        if (a > 0 && b > 0) triplets.emplace_back(a - 1, b - 1, 1.0);
+  Eigen::SparseMatrix<double> K(n - 1, n - 1);
+  K.setFromTriplets(triplets.begin(), triplets.end());
+  K.makeCompressed();
+  PressureSplit split;
+  double analysis = 0, factorization = 0;
+  ASSERT_TRUE(split.setup(K, std::vector<char>(n - 1, 1), particles.x, mesh.triangles,
+                          std::vector<double>(mesh.triangles.size(), rho), nodePressure, dt, &analysis,
+                          &factorization));
+  const Eigen::SparseMatrix<double>& P = split.laplacian();
+  Eigen::VectorXd linear(n - 1), quadratic(n - 1);
+  for (int a = 1; a < n; ++a) {
+    const Vec2 x = particles.x[a];
+    linear(a - 1) = 3 + 2 * x.x() - 5 * x.y();
+    quadratic(a - 1) = x.squaredNorm();
+  }
+  const Eigen::VectorXd pl = P * linear, pq = P * quadratic;
+  for (int a = 1; a < n; ++a) {
+    const Vec2 x = particles.x[a];
+    const bool interior = x.x() > 0.5 * h && x.y() > 0.5 * h && x.x() < (nx - 0.5) * h && x.y() < (nx - 0.5) * h;
+    const bool nearCorner = x.norm() < 1.5 * h;  // rows that lose node 0's column
+    if (!interior || nearCorner) continue;
+    EXPECT_NEAR(pl(a - 1), 0, 1e-15) << a;
+    EXPECT_NEAR(pq(a - 1), -dt / rho * 4 * h * h, 1e-12 * dt / rho * h * h) << a;
+  }
+  // The split on a pure pressure system returns P^-1 of the negated residual: r = -P q gives q back.
+  const Eigen::VectorXd q = split.apply(-(P * quadratic));
+  EXPECT_NEAR((q - quadratic).norm(), 0, 1e-10 * quadratic.norm());
+}
+
+TEST(FractionalStep, HydrostaticColumnIsExactFromZeroPressure) {
+  const int nx = 6, ny = 10;
+  const double h = 0.05, rho = 1000, g = 9.81, H = ny * h, W = nx * h;
+  Particles particles;
+  FluidMesh mesh;
+  test::makeGrid(nx, ny, h, {}, particles, mesh);
+  PspgSolver solver;
+  PspgSettings settings = splitSettings();
+  settings.gravity = Vec2(0, -g);
+  const PspgStepResult r = solver.step(particles, mesh, {{rho, 1e-3}}, settings, 1e-3);
+  ASSERT_EQ(r.status, SolveStatus::Converged) << r.message;
+  EXPECT_LE(r.iterations, 2);
+  EXPECT_EQ(r.factorizations, 1);  // the Laplacian once per step
+  for (std::size_t a = 0; a < particles.size(); ++a) {
+    EXPECT_NEAR(particles.p[a], rho * g * (H - particles.x[a].y()), 1e-6 * rho * g * H) << "node " << a;
+    EXPECT_NEAR(particles.v[a].norm(), 0, 1e-9);
+  }
+  const Vec2 force = totalWallForce(r);
+  EXPECT_NEAR(force.x(), 0, 1e-6 * rho * g * W * H);
+  EXPECT_NEAR(force.y(), -rho * g * W * H, 1e-8 * rho * g * W * H);
+  // Started from the hydrostatic pressure, the next step's split has nothing to correct.
+  const PspgStepResult again = solver.step(particles, mesh, {{rho, 1e-3}}, settings, 1e-3);
+  ASSERT_EQ(again.status, SolveStatus::Converged) << again.message;
+  EXPECT_LE(again.linearIterations, 1);
+}
+
+TEST(FractionalStep, FreeFallAndUniformSlidingAreExact) {
+  {
+    Particles particles;
+    FluidMesh mesh;
+    test::makeGrid(3, 3, 0.1, {false, false, false, false}, particles, mesh);
+    for (auto& v : particles.v) v = Vec2(1, 2);
+    const std::vector<Vec2> x0 = particles.x;
+    PspgSolver solver;
+    const double dt = 1e-2;
+    const PspgStepResult r = solver.step(particles, mesh, {{1000, 1e-3}}, splitSettings(), dt);
+    ASSERT_EQ(r.status, SolveStatus::Converged) << r.message;
+    for (std::size_t a = 0; a < particles.size(); ++a) {
+      EXPECT_NEAR(particles.v[a].x(), 1, 1e-9);
+      EXPECT_NEAR(particles.v[a].y(), 2 - 9.81 * dt, 1e-9);
+      EXPECT_NEAR(particles.p[a], 0, 1e-6);
+      EXPECT_NEAR((particles.x[a] - x0[a] - dt * particles.v[a]).norm(), 0, 1e-12);
+    }
+  }
+  // A block sliding at 1 m/s along a free-slip floor, with a viscosity that would feel a no-slip wall in one step.
+  Particles particles;
+  FluidMesh mesh;
+  test::makeGrid(4, 3, 0.1, {true, false, false, false}, particles, mesh);
+  for (std::size_t a = 0; a < particles.size(); ++a)
+    if (!particles.isWall(a)) particles.v[a] = Vec2(1, 0);
+  PspgSettings settings = splitSettings();
+  settings.gravity = Vec2(0, 0);
+  settings.freeSlip = true;
+  PspgSolver solver;
+  ASSERT_EQ(solver.step(particles, mesh, {{1000, 100}}, settings, 1e-2).status, SolveStatus::Converged);
+  for (std::size_t a = 0; a < particles.size(); ++a) {
+    if (particles.isWall(a)) continue;
+    EXPECT_NEAR(particles.v[a].x(), 1, 1e-6) << a;
+    EXPECT_NEAR(particles.v[a].y(), 0, 1e-6) << a;
+  }
+}
+
+TEST(FractionalStep, ConvergesToTheMonolithicSolution) {
+  // A block moving down and sideways onto a floor between two walls: inertia, pressure, PSPG, no-slip walls.
+  Particles particles;
+  FluidMesh mesh;
+  test::makeGrid(6, 5, 0.1, {true, true, true, false}, particles, mesh);
+  for (std::size_t a = 0; a < particles.size(); ++a)
+    if (!particles.isWall(a)) particles.v[a] = Vec2(0.3 + 0.1 * particles.x[a].y(), -2.0);
+  PspgSettings settings;
+  settings.picardTolerance = 1e-10;
+  Difference d = compareSchemes(particles, mesh, {{1000, 1e-3}}, settings, 2e-3);
+  EXPECT_LT(d.velocity, 1e-8);
+  EXPECT_LT(d.pressure, 1e-8);
+  EXPECT_LT(d.force, 1e-7);
+  // Free slip, a viscous fluid (the predictor's diagonal is then a poor approximation of A) and a surface pressure.
+  settings.freeSlip = true;
+  settings.surfacePressure = 1e5;
+  d = compareSchemes(particles, mesh, {{1000, 10}}, settings, 2e-3);
+  EXPECT_LT(d.velocity, 1e-8);
+  EXPECT_LT(d.pressure, 1e-8);
+  EXPECT_LT(d.force, 1e-7);
+}
+
+TEST(FractionalStep, MomentumLostByTheFluidIsTheImpulseOnTheWalls) {
+  Particles particles;
+  FluidMesh mesh;
+  test::makeGrid(5, 4, 0.1, {true, false, false, false}, particles, mesh);
+  for (std::size_t a = 0; a < particles.size(); ++a)
+    if (!particles.isWall(a)) particles.v[a] = Vec2(0.3, -2.0);
+  const Particles start = particles;
+  PspgSettings settings = splitSettings();
+  settings.picardTolerance = 1e-12;
+  const double dt = 2e-3, rho = 1000;
+  PspgSolver solver;
+  const PspgStepResult r = solver.step(particles, mesh, {{rho, 1e-3}}, settings, dt);
+  ASSERT_EQ(r.status, SolveStatus::Converged) << r.message;
+  std::vector<double> mass(particles.size(), 0);
+  for (const auto& t : mesh.triangles) {
+    const double area = triangleGeometry(particles.x[t[0]], particles.x[t[1]], particles.x[t[2]]).area;
+    for (int a : t) mass[a] += rho * area / 3;
+  }
+  Vec2 momentumChange = Vec2::Zero(), weight = Vec2::Zero();
+  for (std::size_t a = 0; a < particles.size(); ++a) {
+    momentumChange += mass[a] * (particles.v[a] - start.v[a]);
+    weight += mass[a] * settings.gravity;
+  }
+  const Vec2 wallImpulse = dt * totalWallForce(r);
+  EXPECT_GT(-wallImpulse.y(), 0);
+  EXPECT_NEAR((wallImpulse + momentumChange - dt * weight).norm(), 0, 1e-6 * wallImpulse.norm());
+}
+
+TEST(FractionalStep, FailuresAreReportedAndTheStateKept) {
+  Particles particles;
+  FluidMesh mesh;
+  test::makeGrid(2, 2, 0.1, {false, false, false, false}, particles, mesh);
+  particles.v[4] = Vec2(100, 100);  // the centre node runs through its neighbours in one step
+  const Particles start = particles;
+  PspgSolver solver;
+  const PspgStepResult r = solver.step(particles, mesh, {{1000, 0}}, splitSettings(), 1e-2);
+  EXPECT_EQ(r.status, SolveStatus::InvertedElement);
+  EXPECT_EQ(particles.x, start.x);
+  EXPECT_EQ(particles.v, start.v);
+  // A closed box full of fluid has no free surface: the pressure is defined up to a constant and the split's
+  // Laplacian is singular. The step must report a failure or stay finite, never return NaN.
+  test::makeGrid(3, 3, 0.1, {true, true, true, true}, particles, mesh);
+  for (std::size_t a = 0; a < particles.size(); ++a)
+    if (!particles.isWall(a)) particles.v[a] = Vec2(0.1, 0);
+  const PspgStepResult closed = solver.step(particles, mesh, {{1000, 1e-3}}, splitSettings(), 1e-3);
+  if (closed.status == SolveStatus::Converged)
+    for (std::size_t a = 0; a < particles.size(); ++a) {
+      EXPECT_TRUE(particles.v[a].allFinite());
+      EXPECT_TRUE(std::isfinite(particles.p[a]));
+    }
+  // Picard iteration limit.
+  test::makeGrid(3, 3, 0.1, {true, true, true, false}, particles, mesh);
+  for (std::size_t a = 0; a < particles.size(); ++a)
+    if (!particles.isWall(a)) particles.v[a] = Vec2(0.5, -1);
+  PspgSettings settings = splitSettings();
+  settings.picardMaxIterations = 1;
+  settings.picardTolerance = 1e-14;
+  EXPECT_EQ(solver.step(particles, mesh, {{1000, 1e-3}}, settings, 1e-2).status, SolveStatus::NotConverged);
+}
