@@ -152,7 +152,7 @@ TEST_P(SchemeCase, DamBreakFrontFollowsMartinMoyce) {
 }
 
 INSTANTIATE_TEST_SUITE_P(BothSchemes, SchemeCase, ::testing::Values("monolithic", "fractional_step"),
-                         [](const ::testing::TestParamInfo<std::string>& info) {
-                           return info.param == "monolithic" ? std::string("Monolithic")
+                         [](const ::testing::TestParamInfo<std::string>& param) {
+                           return param.param == "monolithic" ? std::string("Monolithic")
                                                              : std::string("FractionalStep");
                          });
