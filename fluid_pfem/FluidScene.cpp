@@ -58,6 +58,17 @@ void readSolver(const JsonView& fluid, FluidScene& s) {
     s.solver.picardTolerance = picard->number("tolerance", s.solver.picardTolerance, Range::open(0, 1));
     s.solver.picardMaxIterations = picard->integer("max_iterations", s.solver.picardMaxIterations, Range{1, 1000});
   }
+  if (auto surface = fluid.optionalObject("free_surface")) {
+    surface->allowOnly({"pressure", "penalty"});
+    const bool weak = surface->choice("pressure", "weak", {"strong", "weak"}) == "weak";
+    s.solver.surfacePressureMode = weak ? SurfacePressureMode::Weak : SurfacePressureMode::Strong;
+    PFSI_CHECK(weak || !surface->has("penalty"), surface->childPath("penalty"),
+               "applies to \"pressure\": \"weak\" only");
+    s.solver.surfacePenalty = surface->number("penalty", 0.0, Range::closed(0, 1e6));
+  }
+  s.solver.volumeCorrection = fluid.number("volume_correction", 0.0, Range::closed(0, 1));
+  PFSI_CHECK(s.solver.volumeCorrection == 0 || s.solver.surfacePressureMode == SurfacePressureMode::Weak,
+             fluid.childPath("volume_correction"), "needs fluid.free_surface.pressure \"weak\" (got \"strong\")");
 }
 
 void readRemesh(const JsonView& fluid, FluidScene& s) {
@@ -188,7 +199,7 @@ FluidScene readFluidScene(const Json& scene) {
   s.time = readTime(root.object("time"));
   const JsonView fluid = root.object("fluid");
   fluid.allowOnly({"solver", "scheme", "bodies", "walls", "gravity", "surface_pressure", "wall_slip", "picard", "alpha",
-                   "remesh", "probes", "target", "steady", "front"});
+                   "free_surface", "volume_correction", "remesh", "probes", "target", "steady", "front"});
   s.geometry = readFluidGeometry(fluid);
   readWallFlags(fluid, s);
   readSolver(fluid, s);

@@ -29,7 +29,7 @@ void shape(Eigen::SparseMatrix<double>& m, int rows, int cols, int nnz) {
 bool PressureSplit::setup(const SparseMatrix& K, const std::vector<char>& isPressure, const std::vector<Vec2>& x,
                           const std::vector<std::array<int, 3>>& triangles, const std::vector<double>& elementDensity,
                           const std::vector<int>& nodePressure, double dt, double* analysisSeconds,
-                          double* factorSeconds) {
+                          double* factorSeconds, const std::vector<double>& boundaryDiagonal) {
   const int n = static_cast<int>(K.cols());
   m_isPressure = isPressure;
   m_velocity.clear();
@@ -107,6 +107,13 @@ bool PressureSplit::setup(const SparseMatrix& K, const std::vector<char>& isPres
         values[pos - pInner] += factor * geo.gradN.row(b).dot(geo.gradN.row(c));
       }
     }
+  }
+  for (std::size_t a = 0; a < boundaryDiagonal.size(); ++a) {
+    const int g = nodePressure[a];
+    if (g < 0 || boundaryDiagonal[a] == 0) continue;
+    const int c = m_local[g];
+    const int* pos = std::lower_bound(pInner + pOuter[c], pInner + pOuter[c + 1], c);
+    values[pos - pInner] += boundaryDiagonal[a];
   }
   m_cholesky.cholmod().print = 1;  // a singular Laplacian is reported through the status, not printed as a warning
   auto start = Clock::now();

@@ -51,9 +51,12 @@ class PressureSplit {
   /// unknowns are pressures, and the pressure Laplacian on the configuration x (nodePressure: pressure unknown of
   /// each node, -1 where p is prescribed). Builds the block patterns, analyzes and factorizes P. Returns false if
   /// P cannot be factorized (a fluid region without a free surface: pressure defined up to a constant).
+  /// `boundaryDiagonal` (per node, optional): added to P's diagonal at the node's pressure unknown (the weak surface
+  /// pressure's boundary part of the Schur complement, docs/fluid.md "Mass").
   bool setup(const SparseMatrix& K, const std::vector<char>& isPressure, const std::vector<Vec2>& x,
              const std::vector<std::array<int, 3>>& triangles, const std::vector<double>& elementDensity,
-             const std::vector<int>& nodePressure, double dt, double* analysisSeconds, double* factorSeconds);
+             const std::vector<int>& nodePressure, double dt, double* analysisSeconds, double* factorSeconds,
+             const std::vector<double>& boundaryDiagonal = {});
 
   /// Solve K u = b (K with setup()'s pattern, new values) by BiCGSTAB preconditioned by the split, from the initial
   /// guess in u, until |b - K u| <= tolerance |b| with the continuity rows weighted by `continuityScale` (makes a

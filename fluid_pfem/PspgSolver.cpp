@@ -7,6 +7,7 @@
 
 #include "fluid_pfem/FluidMeasures.hpp"
 #include "fluid_pfem/PspgElement.hpp"
+#include "fluid_pfem/Remesher.hpp"
 
 namespace pfsi::fluid {
 
@@ -88,6 +89,7 @@ PspgSolver::PspgSolver() {
 void PspgSolver::numberUnknowns(const Particles& particles, const FluidMesh& mesh, const PspgSettings& settings) {
   const std::size_t n = particles.size();
   m_dofs.assign(n, NodeDofs{});
+  const bool weakSurface = settings.surfacePressureMode == SurfacePressureMode::Weak;
   const std::vector<Vec2> normals = settings.freeSlip ? wallNormals(particles, mesh) : std::vector<Vec2>(n, Vec2::Zero());
   int next = 0;
   for (std::size_t a = 0; a < n; ++a) {
@@ -106,7 +108,22 @@ void PspgSolver::numberUnknowns(const Particles& particles, const FluidMesh& mes
       d.basis.setZero();
       d.fixedVelocity = particles.v[a];
     }
-    if (!mesh.freeSurface[a]) d.pressure = next++;
+    if (!mesh.freeSurface[a] || weakSurface) d.pressure = next++;
+  }
+  // Free-surface edges (boundary edges of the kept triangles that are not wall-wall) per element, for the penalty.
+  m_surfaceEdges.assign(mesh.triangles.size(), 0);
+  if (weakSurface) {
+    std::map<std::pair<int, int>, int> edgeCount;
+    for (const auto& t : mesh.triangles)
+      for (int k = 0; k < 3; ++k) ++edgeCount[std::minmax(t[k], t[(k + 1) % 3])];
+    for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
+      const auto& t = mesh.triangles[e];
+      for (int k = 0; k < 3; ++k) {
+        const int a = t[k], b = t[(k + 1) % 3];
+        if (edgeCount[std::minmax(a, b)] == 1 && !(particles.isWall(a) && particles.isWall(b)))
+          m_surfaceEdges[e] |= static_cast<unsigned char>(1u << k);
+      }
+    }
   }
   m_isPressure.assign(next, 0);
   for (const NodeDofs& d : m_dofs)
@@ -242,7 +259,7 @@ namespace {
 ElementSystem localSystem(const Particles& particles, const std::array<int, 3>& t,
                           const std::vector<FluidProperties>& bodies, const PspgSettings& settings, double dt,
                           const std::vector<Vec2>& x, const std::vector<Vec2>& vTau,
-                          const std::vector<Vec2>& history, double* area) {
+                          const std::vector<Vec2>& history, double* area, ElementParameters* used = nullptr) {
   const TriangleGeometry g = triangleGeometry(x[t[0]], x[t[1]], x[t[2]]);
   *area = g.area;
   const FluidProperties props = elementProperties(particles, t, bodies);
@@ -253,6 +270,7 @@ ElementSystem localSystem(const Particles& particles, const std::array<int, 3>& 
   params.dt = dt;
   params.gravity = settings.gravity;
   params.tau = pspgTau(dt, speed, elementSize(g.area), props.density, props.viscosity);
+  if (used) *used = params;
   return pspgElementSystem(g, params, {history[t[0]], history[t[1]], history[t[2]]});
 }
 
@@ -278,8 +296,24 @@ bool PspgSolver::assemble(const Particles& particles, const FluidMesh& mesh,
   for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
     const auto& t = mesh.triangles[e];
     double area = 0;
-    const ElementSystem s = localSystem(particles, t, bodies, settings, dt, x, v, m_history, &area);
+    ElementParameters params;
+    ElementSystem s = localSystem(particles, t, bodies, settings, dt, x, v, m_history, &area, &params);
     if (!(area > 0)) return false;
+    if (m_dilatation != 0)  // volume correction: int q s on the (negated) continuity rows
+      for (int b = 0; b < 3; ++b) s.rhs(6 + b) -= m_dilatation * area / 3;
+    if (m_surfaceEdges[e] && settings.surfacePenalty > 0) {
+      // Weak p = p_ext: lumped penalty beta tau/(rho h) (L/2) (p_a - p_ext) on the (negated) continuity rows.
+      const double scale = settings.surfacePenalty * params.tau / (params.density * elementSize(area));
+      for (int k = 0; k < 3; ++k) {
+        if (!(m_surfaceEdges[e] & (1u << k))) continue;
+        const int a = k, b = (k + 1) % 3;
+        const double c = scale * 0.5 * (x[t[b]] - x[t[a]]).norm();
+        for (int node : {a, b}) {
+          s.matrix(6 + node, 6 + node) -= c;
+          s.rhs(6 + node) -= c * settings.surfacePressure;
+        }
+      }
+    }
     int index[9];
     bool plain = true;  // three fluid nodes with all their unknowns: the transformation is the identity
     for (int a = 0; a < 3; ++a) {
@@ -369,8 +403,36 @@ bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh,
     m_continuityScale = mesh.triangles.empty() || nodes == 0
                             ? 1.0
                             : densitySum / static_cast<double>(mesh.triangles.size()) * (hSum / nodes) / dt;
+    // Weak surface pressure: no node has p prescribed, and the compact Laplacian of a free body is singular (constant
+    // mode). The coupled matrix is not (the -G p term of a constant p is the surface load c ∮ N_a n); the
+    // preconditioner gets that boundary part of the Schur complement G^T M^-1 G, lumped on its diagonal:
+    // (dt / rho) |∮ N_b n|^2 / (sum_e A_e / 3) at each free-surface node b.
+    std::vector<double> boundaryDiagonal;
+    if (settings.surfacePressureMode == SurfacePressureMode::Weak) {
+      std::vector<Vec2> normalLength(particles.size(), Vec2::Zero());
+      std::vector<double> lumpedArea(particles.size(), 0.0), lumpedDensity(particles.size(), 0.0);
+      for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
+        const auto& t = mesh.triangles[e];
+        const double area = std::abs(signedArea(x[t[0]], x[t[1]], x[t[2]])) / 3;
+        for (int a : t) {
+          lumpedArea[a] += area;
+          lumpedDensity[a] += area * density[e];
+        }
+        for (int k = 0; k < 3; ++k) {
+          if (!(m_surfaceEdges[e] & (1u << k))) continue;
+          const Vec2 d = x[t[(k + 1) % 3]] - x[t[k]];
+          const Vec2 half = 0.5 * Vec2(d.y(), -d.x());  // outward normal times L/2
+          normalLength[t[k]] += half;
+          normalLength[t[(k + 1) % 3]] += half;
+        }
+      }
+      boundaryDiagonal.assign(particles.size(), 0.0);
+      for (std::size_t a = 0; a < particles.size(); ++a)
+        if (lumpedArea[a] > 0)
+          boundaryDiagonal[a] = dt * normalLength[a].squaredNorm() / lumpedDensity[a];  // (dt/rho) |nL|^2 / A_b
+    }
     if (!m_split.setup(m_matrix, m_isPressure, x, mesh.triangles, density, nodePressure, dt,
-                       &result.timings.analysis, &result.timings.factorization)) {
+                       &result.timings.analysis, &result.timings.factorization, boundaryDiagonal)) {
       result.status = SolveStatus::LinearSolveFailed;
       result.message = "CHOLMOD could not factorize the pressure Laplacian (a fluid region without a free surface?)";
       return false;
@@ -399,6 +461,14 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
   auto start = Clock::now();
   numberUnknowns(particles, mesh, settings);
   buildPattern(mesh);
+  m_dilatation = 0;
+  if (settings.volumeCorrection > 0) {
+    const double area = meshArea(particles, mesh);
+    if (m_referenceArea < 0) m_referenceArea = area;
+    // Step change wanted: dA = -r (A_n - A_ref) = s dt A_mid, with the midpoint area A_mid = A_n + dA / 2.
+    const double change = -settings.volumeCorrection * (area - m_referenceArea);
+    if (area > 0) m_dilatation = change / (dt * (area + 0.5 * change));
+  }
   result.timings.assembly += secondsSince(start);
 
   // Picard starts from v_n at fluid nodes and from the prescribed velocity at wall nodes.

@@ -5,7 +5,8 @@
 // solved by UMFPACK with one symbolic analysis per step. The numeric factors of an iterate are reused by the next
 // Picard iterations (u += LU^-1 (b - A_k u), same fixed point) while the corrections shrink by more than 4x per
 // iteration; otherwise the new matrix is refactorized. Wall particles move with their prescribed velocity;
-// free-surface nodes carry p = p_ext; nodes in no triangle fly ballistically (v = v_n + dt g, p = p_ext).
+// p = p_ext at free-surface nodes weakly (default: every node keeps its continuity row, so the solver conserves the
+// total area) or strongly; nodes in no triangle fly ballistically (v = v_n + dt g, p = p_ext).
 
 #include <Eigen/Sparse>
 #include <Eigen/UmfPackSupport>
@@ -31,6 +32,13 @@ enum class FluidScheme {
   FractionalStep,  ///< pressure split: lumped predictor, CHOLMOD pressure Poisson, correction (FractionalStep.hpp)
 };
 
+/// How p = p_ext is imposed at free-surface nodes (docs/fluid.md "Mass").
+enum class SurfacePressureMode {
+  Strong,  ///< p = p_ext at every free-surface node, which has no pressure unknown and no continuity row
+  Weak,    ///< every meshed node keeps a pressure unknown and its continuity row; traction-free surface
+           ///< (the natural condition) plus a penalty surfacePenalty * tau/(rho h) * int (p - p_ext) q ds
+};
+
 struct PspgSettings {
   FluidScheme scheme = FluidScheme::Monolithic;
   double picardTolerance = 1e-6;  ///< converged when |dv| <= tol (|v| + N^(1/2) h_mean / dt)
@@ -41,6 +49,16 @@ struct PspgSettings {
   /// false: equations on the end-of-step configuration x_n + dt v (backward Euler); true: on the midpoint
   /// configuration x_n + dt v / 2, where div v = 0 keeps every triangle's area exactly (docs/fluid.md "Mass").
   bool midpointGeometry = false;
+  SurfacePressureMode surfacePressureMode = SurfacePressureMode::Weak;
+  /// Weak mode only: beta >= 0 of the lumped penalty beta tau_e/(rho_e h_e) (L/2) (p_a - p_ext) on the continuity row
+  /// of each node a of a free-surface edge of length L; 0 = the natural condition alone (the solver then conserves
+  /// the total area exactly on the midpoint configuration).
+  double surfacePenalty = 0;
+  /// Optional global volume correction r in [0, 1], off (0) by default (docs/fluid.md "Mass"): a uniform dilatation
+  /// source s = dA / (dt (A_n + dA/2)), dA = -r (A_n - A_ref), in every continuity row (int q (div v - s) + PSPG = 0), A_n the mesh area
+  /// at the start of the step, A_ref the mesh area of this solver's first step. With the weak surface pressure the
+  /// step then removes the fraction r of the area gained since the start (remeshing's). Not a physical term.
+  double volumeCorrection = 0;
 };
 
 /// Cost of the parts of one step, seconds.
@@ -108,6 +126,8 @@ class PspgSolver {
                               const std::vector<Vec2>& x, const std::vector<Vec2>& vTau,
                               const std::vector<Vec2>& v, const std::vector<double>& p) const;
 
+  double m_referenceArea = -1;  ///< A_ref of the volume correction (mesh area of the first step), -1 before it
+  double m_dilatation = 0;      ///< this step's uniform dilatation source s, 1/s
   std::vector<NodeDofs> m_dofs;
   /// v_n per node for the inertia and PSPG history terms: particles.v, but at free-slip wall particles the wall's
   /// normal component plus the tangential component of the mean v_n of the adjacent fluid particles.
@@ -115,6 +135,8 @@ class PspgSolver {
   int m_unknowns = 0;
   Eigen::SparseMatrix<double> m_matrix;
   Eigen::VectorXd m_rhs;
+  /// Per element, bit k set when the edge (t[k], t[k+1]) is a free-surface edge (weak surface pressure only).
+  std::vector<unsigned char> m_surfaceEdges;
   std::vector<int> m_slots;  ///< per element 81 positions into m_matrix's value array (-1: not an unknown pair)
   // buildPattern's work arrays (kept: no allocation per step once sized).
   std::vector<int> m_unknownsOf, m_unknownCount, m_adjacencyStart, m_adjacency, m_neighbourOffset;

@@ -108,9 +108,11 @@ TEST(FluidCase, PseudoBirdImpulseEqualsItsMomentum) {
     for (double x : values) ASSERT_TRUE(std::isfinite(x)) << column;
 }
 
-// Known failure (docs/fluid.md "Mass"): the coarse bird gains area while it spreads into a sheet a few particles
-// thick (node insertion and free-surface triangles without a continuity row); measured +15.3 % at h = R/5 by
-// 4 ms, largest +17.1 % at 1.9 ms (docs/fluid-remeshing.md "Where the area of the coarse bird comes from").
+// Known failure (docs/fluid.md "Mass"): the coarse bird gains area, all of it now by remeshing (the weak free-surface
+// pressure makes the solver's share exactly 0, was +6.0 % with the strong p = 0): measured +14.7 % at h = R/5 by
+// 4 ms, largest +25.4 % at 1.8 ms (strong: +15.3 %, largest +17.1 %). The remeshing budget is in
+// docs/fluid-remeshing.md "Where the area of the coarse bird comes from". Checks the uncorrected default (no
+// volume_correction).
 TEST(FluidCase, DISABLED_PseudoBirdMassDriftBelowOnePercent) {
   const RunOutput run = runCase(loadCase("bird_rigid_plate_coarse.json"), "bird_mass");
   ASSERT_EQ(run.exitCode, 0);

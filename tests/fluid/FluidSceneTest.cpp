@@ -43,6 +43,9 @@ TEST(FluidScene, DefaultsFollowTheDocs) {
   EXPECT_DOUBLE_EQ(s.solver.picardTolerance, 1e-6);
   EXPECT_FALSE(s.solver.freeSlip);
   EXPECT_FALSE(s.solver.midpointGeometry);
+  EXPECT_EQ(s.solver.surfacePressureMode, SurfacePressureMode::Weak);
+  EXPECT_DOUBLE_EQ(s.solver.surfacePenalty, 0);
+  EXPECT_DOUBLE_EQ(s.solver.volumeCorrection, 0);
   EXPECT_DOUBLE_EQ(s.time.dtMax, 1e-3);
   EXPECT_EQ(s.wallNames, std::vector<std::string>{"floor"});
   EXPECT_EQ(s.target.walls, std::vector<int>{0});
@@ -76,6 +79,22 @@ TEST(FluidScene, BadValuesNameTheirField) {
   scene = minimalScene();
   scene["fluid"]["picard_tolerance"] = 1e-6;
   EXPECT_EQ(fieldOfError(scene), "fluid.picard_tolerance");
+  scene = minimalScene();
+  scene["fluid"]["free_surface"] = {{"pressure", "soft"}};
+  EXPECT_EQ(fieldOfError(scene), "fluid.free_surface.pressure");
+  scene = minimalScene();
+  scene["fluid"]["free_surface"] = {{"penalty", -1}};
+  EXPECT_EQ(fieldOfError(scene), "fluid.free_surface.penalty");
+  scene = minimalScene();
+  scene["fluid"]["free_surface"] = {{"pressure", "strong"}, {"penalty", 10}};
+  EXPECT_EQ(fieldOfError(scene), "fluid.free_surface.penalty");
+  scene = minimalScene();
+  scene["fluid"]["volume_correction"] = 1.5;
+  EXPECT_EQ(fieldOfError(scene), "fluid.volume_correction");
+  scene = minimalScene();
+  scene["fluid"]["free_surface"] = {{"pressure", "strong"}};
+  scene["fluid"]["volume_correction"] = 0.5;
+  EXPECT_EQ(fieldOfError(scene), "fluid.volume_correction");
 }
 
 TEST(FluidScene, EffectsSwitchOffGravity) {

@@ -2,9 +2,16 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "GridMesh.hpp"
+#include "fluid_pfem/PspgSolver.hpp"
+#include "fluid_pfem/Remesher.hpp"
+#include "fluid_pfem/Shapes.hpp"
+
 using namespace pfsi::fluid;
+using pfsi::SolveStatus;
 
 namespace {
 
@@ -135,4 +142,203 @@ TEST(PspgElement, EdgePressureLoadPointsIntoTheFluid) {
   const Vec2 load = edgePressureLoad(Vec2(0, 0), Vec2(2, 0), 3);
   EXPECT_NEAR(load.x(), 0, 1e-15);
   EXPECT_NEAR(load.y(), 3, 1e-15);
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Area (mass) conservation of the solver on a fixed connectivity (docs/fluid.md "Mass"). Free bodies with a linear
+// velocity field: with p = p_ext imposed weakly (every node keeps its continuity row) and the midpoint
+// configuration, the sum of all continuity rows is exactly -sum_e (A_e(t_n+1) - A_e(t_n)) / dt, so the total area
+// must stay constant to the Picard tolerance; the motion is checked against the closed forms.
+
+namespace {
+
+PspgSettings areaSettings(SurfacePressureMode mode) {
+  PspgSettings s;
+  s.gravity = Vec2(0, 0);
+  s.midpointGeometry = true;
+  s.surfacePressureMode = mode;
+  s.surfacePenalty = 0;
+  s.picardTolerance = 1e-11;
+  s.picardMaxIterations = 60;
+  return s;
+}
+
+/// Second moments of area of the kept triangles about the centroid: (Ixx = int x^2, Iyy = int y^2).
+Vec2 secondMoments(const Particles& particles, const FluidMesh& mesh) {
+  double A = 0, Sx = 0, Sy = 0, Ixx = 0, Iyy = 0;
+  for (const auto& t : mesh.triangles) {
+    const Vec2 &p0 = particles.x[t[0]], &p1 = particles.x[t[1]], &p2 = particles.x[t[2]];
+    const double a = signedArea(p0, p1, p2);
+    A += a;
+    Sx += a * (p0.x() + p1.x() + p2.x()) / 3;
+    Sy += a * (p0.y() + p1.y() + p2.y()) / 3;
+    // int x^2 over a triangle = A/6 (x0^2 + x1^2 + x2^2 + x0 x1 + x1 x2 + x2 x0)
+    auto quad = [&](double u0, double u1, double u2) { return a / 6 * (u0 * u0 + u1 * u1 + u2 * u2 + u0 * u1 + u1 * u2 + u2 * u0); };
+    Ixx += quad(p0.x(), p1.x(), p2.x());
+    Iyy += quad(p0.y(), p1.y(), p2.y());
+  }
+  return Vec2(Ixx - Sx * Sx / A, Iyy - Sy * Sy / A);
+}
+
+}  // namespace
+
+// A free sheet two particles thick (every node a free-surface node) stretched along its length, v = (s x, 0), like
+// the sheet a bird spreads along a plate. Strong p = 0: no continuity row, the nodes fly ballistically and the area
+// grows exactly as 1 + s t (checked, the known defect). Weak: the area stays constant (the sheet thins), while the
+// length still grows ballistically to within the small pressure the thinning needs (p ~ rho s^2 d^2).
+TEST(PspgArea, StretchedFreeSheetKeepsItsAreaWithWeakSurfacePressure) {
+  const int nx = 20;
+  const double h = 0.01, rate = 50, dt = 1e-3, rho = 1000;
+  const int steps = 10;  // s t = 0.5
+  for (SurfacePressureMode mode : {SurfacePressureMode::Strong, SurfacePressureMode::Weak}) {
+    Particles particles;
+    FluidMesh mesh;
+    test::makeGrid(nx, 1, h, {false, false, false, false}, particles, mesh);
+    const double L0 = nx * h;
+    for (std::size_t a = 0; a < particles.size(); ++a) particles.v[a] = Vec2(rate * (particles.x[a].x() - L0 / 2), 0);
+    const double A0 = meshArea(particles, mesh);
+    PspgSolver solver;
+    const PspgSettings settings = areaSettings(mode);
+    for (int k = 0; k < steps; ++k) {
+      const PspgStepResult r = solver.step(particles, mesh, {{rho, 0}}, settings, dt);
+      ASSERT_EQ(r.status, SolveStatus::Converged) << r.message;
+    }
+    const double T = steps * dt, area = meshArea(particles, mesh);
+    double xmin = 1e9, xmax = -1e9;
+    for (const Vec2& x : particles.x) {
+      xmin = std::min(xmin, x.x());
+      xmax = std::max(xmax, x.x());
+    }
+    if (mode == SurfacePressureMode::Strong) {
+      EXPECT_NEAR(area / A0, 1 + rate * T, 1e-9);
+    } else {
+      EXPECT_NEAR(area / A0, 1, 1e-8);
+      EXPECT_NEAR((xmax - xmin) / L0, 1 + rate * T, 0.01 * (1 + rate * T));
+    }
+  }
+}
+
+// Monaghan's elliptical drop (J. Comput. Phys. 110, 1994; incompressible form): a free inviscid disc of radius R with
+// v = A0 (x, -y) stays an ellipse with semi-axes a, b = R^2/a, v = A (x, -y), where da/dt = A a and
+// dA/dt = A^2 (b^2 - a^2)/(a^2 + b^2), and p = P0 (1 - x^2/a^2 - y^2/b^2) with P0 = rho A^2 a^2 b^2/(a^2 + b^2).
+// Coarse disc (R = 6 h), fixed connectivity, A0 t = 0.4: area constant to the Picard tolerance (weak surface
+// pressure), aspect ratio a/b within 1 % and the centre pressure within 10 % of the closed form.
+TEST(PspgArea, EllipticalDropKeepsItsAreaAndFollowsTheClosedForm) {
+  const double R = 0.06, h = R / 6, A0 = 20, rho = 1000, dt = 1e-3;
+  const int steps = 20;
+  FluidGeometry geometry;
+  FluidBody disc;
+  disc.shape = ShapeKind::Circle;
+  disc.radius = R;
+  disc.h = h;
+  disc.density = rho;
+  disc.viscosity = 0;
+  geometry.bodies.push_back(disc);
+  Particles particles;
+  buildParticles(geometry, particles);
+  FluidMesh mesh;
+  RemeshSettings remeshSettings;
+  remeshSettings.addRemoveNodes = false;
+  remesh(particles, mesh, remeshSettings);
+  for (std::size_t a = 0; a < particles.size(); ++a)
+    particles.v[a] = A0 * Vec2(particles.x[a].x(), -particles.x[a].y());
+  const double area0 = meshArea(particles, mesh);
+  const std::vector<Vec2> x0 = particles.x;
+  ASSERT_NEAR(area0, M_PI * R * R, 0.05 * M_PI * R * R);
+  const Vec2 m0 = secondMoments(particles, mesh);
+  PspgSolver solver;
+  const PspgSettings settings = areaSettings(SurfacePressureMode::Weak);
+  double maxDrift = 0;
+  for (int k = 0; k < steps; ++k) {
+    const PspgStepResult r = solver.step(particles, mesh, {{rho, 0}}, settings, dt);
+    ASSERT_EQ(r.status, SolveStatus::Converged) << r.message;
+    maxDrift = std::max(maxDrift, std::abs(meshArea(particles, mesh) / area0 - 1));
+  }
+  EXPECT_LT(maxDrift, 1e-8);
+  {  // The same drop with the strong p = 0 (reported, not checked: surface triangles have no continuity row).
+    Particles strongParticles = particles;
+    for (std::size_t a = 0; a < particles.size(); ++a) strongParticles.v[a] = A0 * Vec2(x0[a].x(), -x0[a].y());
+    strongParticles.x = x0;
+    PspgSolver strongSolver;
+    for (int k = 0; k < steps; ++k)
+      ASSERT_EQ(strongSolver.step(strongParticles, mesh, {{rho, 0}}, areaSettings(SurfacePressureMode::Strong), dt).status,
+                SolveStatus::Converged);
+    RecordProperty("strong_area_drift", std::to_string(meshArea(strongParticles, mesh) / area0 - 1));
+  }
+
+  // Closed form: RK4 on (a, A) with b = R^2 / a, from a = R, A = A0, over the same time.
+  auto rhs = [&](double a, double A) {
+    const double b = R * R / a;
+    return std::array<double, 2>{A * a, A * A * (b * b - a * a) / (a * a + b * b)};
+  };
+  double a = R, A = A0;
+  const int sub = 1000;
+  const double ht = steps * dt / sub;
+  for (int k = 0; k < sub; ++k) {
+    const auto k1 = rhs(a, A);
+    const auto k2 = rhs(a + ht / 2 * k1[0], A + ht / 2 * k1[1]);
+    const auto k3 = rhs(a + ht / 2 * k2[0], A + ht / 2 * k2[1]);
+    const auto k4 = rhs(a + ht * k3[0], A + ht * k3[1]);
+    a += ht / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0]);
+    A += ht / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1]);
+  }
+  const double b = R * R / a;
+  // The discrete disc is not exactly round: compare the growth of sqrt(Ixx/Iyy) (= a/b for an ellipse).
+  const Vec2 m = secondMoments(particles, mesh);
+  const double aspect = std::sqrt(m.x() / m.y()) / std::sqrt(m0.x() / m0.y());
+  EXPECT_NEAR(aspect, a / b, 0.01 * a / b);
+  const double P0 = rho * A * A * a * a * b * b / (a * a + b * b);
+  // Pressure at the particle nearest the centre of mass.
+  std::size_t centre = 0;
+  for (std::size_t k = 1; k < particles.size(); ++k)
+    if (particles.x[k].norm() < particles.x[centre].norm()) centre = k;
+  const Vec2 xc = particles.x[centre];
+  EXPECT_NEAR(particles.p[centre], P0 * (1 - xc.x() * xc.x() / (a * a) - xc.y() * xc.y() / (b * b)), 0.1 * P0);
+  RecordProperty("aspect_ratio", std::to_string(aspect) + " closed form " + std::to_string(a / b));
+  RecordProperty("centre_pressure", std::to_string(particles.p[centre]) + " closed form " + std::to_string(P0));
+}
+
+// The optional volume correction (off by default): a uniform dilatation source that returns the fraction r of the
+// area gained since the solver's first step. A disc at rest (area A_ref at the first step) is blown up by 2 % in
+// area, as a remeshing gain would; one step with r = 0.5 must bring it to A_ref + 0.5 (A - A_ref) (to 1e-4 of the
+// gain: the source uses the midpoint area), with no net momentum (a free body contracts about its centre of mass).
+TEST(PspgArea, VolumeCorrectionReturnsTheRequestedFractionOfTheGain) {
+  FluidGeometry geometry;
+  FluidBody disc;
+  disc.shape = ShapeKind::Circle;
+  disc.radius = 0.05;
+  disc.h = 0.01;
+  disc.density = 1000;
+  disc.viscosity = 1e-3;
+  geometry.bodies.push_back(disc);
+  Particles particles;
+  buildParticles(geometry, particles);
+  FluidMesh mesh;
+  RemeshSettings remeshSettings;
+  remeshSettings.addRemoveNodes = false;
+  remesh(particles, mesh, remeshSettings);
+  PspgSettings settings = areaSettings(SurfacePressureMode::Weak);
+  settings.volumeCorrection = 0.5;
+  PspgSolver solver;
+  const double dt = 1e-3, Aref = meshArea(particles, mesh);
+  ASSERT_EQ(solver.step(particles, mesh, {{1000, 1e-3}}, settings, dt).status, SolveStatus::Converged);
+  EXPECT_NEAR(meshArea(particles, mesh) / Aref, 1, 1e-9);  // nothing to correct yet
+  for (Vec2& x : particles.x) x *= std::sqrt(1.02);
+  const double A = meshArea(particles, mesh);
+  ASSERT_EQ(solver.step(particles, mesh, {{1000, 1e-3}}, settings, dt).status, SolveStatus::Converged);
+  EXPECT_NEAR(meshArea(particles, mesh), Aref + 0.5 * (A - Aref), 1e-4 * (A - Aref));
+  // Free body, no external force: the lumped momentum (masses on the midpoint configuration) stays zero.
+  Vec2 momentum = Vec2::Zero();
+  double scale = 0;
+  for (const auto& t : mesh.triangles) {
+    std::array<Vec2, 3> mid;
+    for (int k = 0; k < 3; ++k) mid[k] = particles.x[t[k]] - 0.5 * dt * particles.v[t[k]];
+    const double m = 1000 * signedArea(mid[0], mid[1], mid[2]) / 3;
+    for (int a : t) {
+      momentum += m * particles.v[a];
+      scale += m * particles.v[a].norm();
+    }
+  }
+  EXPECT_GT(scale, 0);
+  EXPECT_LT(momentum.norm(), 1e-6 * scale);
 }
