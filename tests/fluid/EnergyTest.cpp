@@ -159,9 +159,10 @@ TEST(Energy, TaylorGreenCellDissipatesAtTheViscousRate) {
   // surface on top: every boundary condition holds exactly (v = 0 and zero shear stress on y = 0, L; u = 0 and
   // zero shear stress on x = 0, L); in the Stokes limit (Re = U L / nu = 0.1: the advective pressure ~U^2 on the
   // free surface is negligible) the cell decays as exp(-2 nu k^2 t): K(t) = K0 exp(-4 nu k^2 t), K0 = rho U^2 L^2/4,
-  // so the viscous dissipation over [0, T] is K0 (1 - exp(-4 nu k^2 T)).
+  // so the viscous dissipation over [0, T] is K0 (1 - exp(-4 nu k^2 T)). The top condition this cell satisfies is
+  // p = 0 (strong), not the traction-free one (the weak default): its normal viscous stress 2 mu dv/dy is not zero.
   const double L = 0.1, U = 1e-3, rho = 1000, mu = 1.0, nu = mu / rho, k = M_PI / L;
-  FluidSimulation sim(scene(R"({"gravity": [0, 0], "wall_slip": "free_slip",
+  FluidSimulation sim(scene(R"({"gravity": [0, 0], "wall_slip": "free_slip", "free_surface": {"pressure": "strong"},
       "bodies": [{"shape": "rectangle", "center": [0.05, 0.05], "width": 0.1, "height": 0.1, "h": 0.005,
                   "density": 1000, "viscosity": 1.0}],
       "walls": [{"name": "box", "type": "polyline", "points": [[0, 0.12], [0, 0], [0.1, 0], [0.1, 0.12]]}]})"));
