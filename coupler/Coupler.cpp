@@ -11,6 +11,11 @@ namespace pfsi::coupler {
 
 namespace {
 
+/// Short dt-cut reason of a participant's failed solve; NotConverged is named after its solver's iteration.
+std::string participantFailureCode(SolveStatus status, const std::string& notConverged) {
+  return status == SolveStatus::NotConverged ? notConverged : std::string(toString(status));
+}
+
 double wallSeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -145,7 +150,7 @@ std::string Coupler::runSteps() {
     m_acceleration->rejectStep();
     ++m_stats.rejectedSteps;
     ++retries;
-    const bool canRetry = m_time.reject(dt, attempt.failure);
+    const bool canRetry = m_time.reject(dt, attempt.failure, attempt.failedProcess, attempt.failureCode);
     logWarning("step " + std::to_string(step + 1) + " at t = " + formatNumber(t) + " s rejected (" + attempt.failure +
                "); dt " + formatNumber(dt) + " -> " + formatNumber(0.5 * dt) + " s");
     if (!canRetry)
@@ -171,6 +176,8 @@ Coupler::Attempt Coupler::attemptStep(std::int64_t step, double t, double dt) {
     fluidInputs["velocity"] = {2, m_mapping->toFluid(velocity.data())};
     const protocol::SolveResult fluidResult = call(m_fluid).solve(step, k, fluidInputs);
     if (fluidResult.status != SolveStatus::Converged) {
+      out.failedProcess = m_fluid.name();
+      out.failureCode = participantFailureCode(fluidResult.status, "picard_not_converged");
       out.failure = m_fluid.name() + " " + toString(fluidResult.status) +
                     (fluidResult.message.empty() ? "" : ": " + fluidResult.message);
       return out;
@@ -180,6 +187,8 @@ Coupler::Attempt Coupler::attemptStep(std::int64_t step, double t, double dt) {
     structureInputs["force"] = {2, m_mapping->toStructure(force.values)};
     const protocol::SolveResult structureResult = call(m_structure).solve(step, k, structureInputs);
     if (structureResult.status != SolveStatus::Converged) {
+      out.failedProcess = m_structure.name();
+      out.failureCode = participantFailureCode(structureResult.status, "newton_not_converged");
       out.failure = m_structure.name() + " " + toString(structureResult.status) +
                     (structureResult.message.empty() ? "" : ": " + structureResult.message);
       return out;
@@ -189,6 +198,8 @@ Coupler::Attempt Coupler::attemptStep(std::int64_t step, double t, double dt) {
     out.iterations = k + 1;
     out.residual = (dTilde - d).norm();
     if (!std::isfinite(out.residual)) {
+      out.failedProcess = m_structure.name();
+      out.failureCode = "not_finite";
       out.failure = "interface displacement not finite (from " + m_structure.name() + " given the load of " +
                     m_fluid.name() + ")";
       return out;
@@ -206,6 +217,7 @@ Coupler::Attempt Coupler::attemptStep(std::int64_t step, double t, double dt) {
     }
     d = m_acceleration->update(d, dTilde);
   }
+  out.failureCode = "coupling_not_converged";
   out.failure = "no convergence in " + std::to_string(c.maxIterations) + " iterations (residual " +
                 formatNumber(out.residual) + ")";
   return out;
@@ -250,7 +262,9 @@ void Coupler::finish(ExitCode code, const std::string& status, const std::string
   }
   if (skip) logInfo("stopped " + other(*skip).name() + " after losing " + skip->name());
   Json cuts = Json::array();
-  for (const DtCut& cut : m_time.cuts()) cuts.push_back({{"time", cut.time}, {"dt", cut.dt}, {"reason", cut.reason}});
+  for (const DtCut& cut : m_time.cuts())
+    cuts.push_back({{"time", cut.time}, {"dt", cut.dt}, {"dt_before", cut.dt}, {"dt_after", cut.dtAfter},
+                    {"process", cut.process}, {"code", cut.code}, {"reason", cut.reason}});
   Json summary = {{"component", "coupling"},
                   {"status", status},
                   {"exit_code", static_cast<int>(code)},

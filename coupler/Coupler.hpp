@@ -51,6 +51,8 @@ class Coupler {
     bool success = false;
     bool converged = false;
     std::string failure;
+    std::string failedProcess = "coupler";  ///< the participant whose solve failed, or the coupler
+    std::string failureCode;                ///< short reason of the dt cut (docs/launcher.md "dt_cuts")
     int iterations = 0;
     double residual = 0.0;
     Eigen::VectorXd displacement, velocity, structureForce;

@@ -25,9 +25,10 @@ void TimeStepControl::accept(double dt) {
   m_dt = std::min(m_dt * m_growth, m_settings.dtMax);
 }
 
-bool TimeStepControl::reject(double dt, const std::string& reason) {
-  m_cuts.push_back({m_time, dt, reason});
+bool TimeStepControl::reject(double dt, const std::string& reason, const std::string& process,
+                             const std::string& code) {
   m_dt = 0.5 * dt;
+  m_cuts.push_back({m_time, dt, reason, process, m_dt, code.empty() ? reason : code});
   return m_dt >= m_settings.dtMin;
 }
 

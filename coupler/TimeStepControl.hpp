@@ -13,6 +13,9 @@ struct DtCut {
   double time;  ///< start of the failed step (s)
   double dt;    ///< dt of the failed attempt (s)
   std::string reason;
+  std::string process = "coupler";  ///< who failed: a participant's name, or the coupler (no convergence)
+  double dtAfter = 0.0;             ///< dt of the retry (s)
+  std::string code;                 ///< short reason: picard_/newton_/coupling_not_converged, inverted_element, ...
 };
 
 class TimeStepControl {
@@ -25,7 +28,9 @@ class TimeStepControl {
   /// The attempt of size `dt` was accepted: t ← t + dt; dt ← min(growth·dt, dt_max).
   void accept(double dt);
   /// The attempt failed: record the cut and halve dt. Returns false when the new dt is below dt_min.
-  bool reject(double dt, const std::string& reason);
+  /// `process` failed (default: the coupler itself), `code` is the short reason (default: `reason`).
+  bool reject(double dt, const std::string& reason, const std::string& process = "coupler",
+              const std::string& code = "");
   const std::vector<DtCut>& cuts() const { return m_cuts; }
   /// Whether the state reached at time t (just accepted) is due for output: t >= next output time (less a
   /// round-off margin) or t = t_end. Advances the schedule when true.

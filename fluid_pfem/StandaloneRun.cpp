@@ -17,6 +17,24 @@ using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
+/// The dt-cut reason of a failed step (docs/launcher.md "dt_cuts").
+std::string cutReason(SolveStatus status) {
+  switch (status) {
+    case SolveStatus::NotConverged: return "picard_not_converged";
+    case SolveStatus::InvertedElement: return "inverted_element";
+    case SolveStatus::NotFinite: return "not_finite";
+    case SolveStatus::LinearSolveFailed: return "linear_solve_failed";
+    case SolveStatus::Converged: break;
+  }
+  return toString(status);
+}
+
+/// One entry of `dt_cuts`: code = the short reason, reason = the solver's message (the coupler's format).
+Json dtCut(double time, double before, double after, const std::string& code, const std::string& reason) {
+  return {{"time", time}, {"dt", before}, {"dt_before", before}, {"dt_after", after}, {"process", "fluid_pfem"},
+          {"code", code}, {"reason", reason.empty() ? code : reason}};
+}
+
 }  // namespace
 
 int runStandalone(const FluidScene& scene, const std::string& directory) {
@@ -31,16 +49,25 @@ int runStandalone(const FluidScene& scene, const std::string& directory) {
   auto lastProgress = Clock::now() - std::chrono::seconds(1);
   std::string status = "ok", message;
   ExitCode exitCode = ExitCode::Ok;
+  // Every dt cut with its reason: a rejected attempt (retried with dt/2), or the CFL limit taking dt below the
+  // last accepted dt (consecutive CFL cuts merged into one entry with its step count).
+  Json dtCuts = Json::array();
+  double lastAcceptedDt = 0;
+  bool lastWasCflCut = false;
   logInfo("scene " + scene.name + ": " + std::to_string(sim.state().particles.size()) + " particles, " +
           std::to_string(sim.state().mesh.triangles.size()) + " triangles");
 
   while (sim.state().time < time.end - endTolerance) {
     const double target = time.cfl > 0 ? std::min(time.dtMax, sim.cflStep()) : time.dt;
     double dt = std::min({dtLimit, target, time.end - sim.state().time});
+    const bool cflCut = time.cfl > 0 && dt == target && target < time.dtMax && lastAcceptedDt > 0 &&
+                        dt < lastAcceptedDt * (1 - 1e-6) && dt < time.end - sim.state().time;
     const StepReport report = sim.attemptStep(dt);
     if (report.status != SolveStatus::Converged) {
       recorder.addRejected(report);
       dtLimit = dt / 2;
+      dtCuts.push_back(dtCut(sim.state().time, dt, dtLimit, cutReason(report.status), report.message));
+      lastWasCflCut = false;
       logWarning("t = " + std::to_string(sim.state().time) + ": step of dt = " + std::to_string(dt) + " failed (" +
                  toString(report.status) + ": " + report.message + "); retrying with dt = " + std::to_string(dtLimit));
       if (dtLimit < time.dtMin) {
@@ -54,6 +81,16 @@ int runStandalone(const FluidScene& scene, const std::string& directory) {
       }
       continue;
     }
+    if (cflCut && lastWasCflCut) {
+      dtCuts.back()["dt_after"] = dt;
+      dtCuts.back()["steps"] = dtCuts.back()["steps"].get<int>() + 1;
+    } else if (cflCut) {
+      Json cut = dtCut(sim.state().time - dt, lastAcceptedDt, dt, "cfl", "max |v| dt <= cfl h_min");
+      cut["steps"] = 1;
+      dtCuts.push_back(cut);
+    }
+    lastWasCflCut = cflCut;
+    lastAcceptedDt = dt;
     dtLimit = std::min(time.dtMax, dtLimit * std::pow(2.0, 1.0 / 7.0));
     recorder.recordStep(sim, report);
     const double t = sim.state().time;
@@ -76,7 +113,8 @@ int runStandalone(const FluidScene& scene, const std::string& directory) {
                   {"simulated_time_s", sim.state().time},
                   {"wall_time_s", secondsSince(wallStart)},
                   {"metrics", recorder.metrics()},
-                  {"timings", recorder.timings()}};
+                  {"timings", recorder.timings()},
+                  {"dt_cuts", dtCuts}};
   if (!message.empty()) summary["message"] = message;
   writeJsonFile(directory + "/summary_fluid.json", summary);
   logInfo("done: " + std::to_string(recorder.steps()) + " steps in " + std::to_string(secondsSince(wallStart)) + " s");

@@ -51,6 +51,14 @@ EFFECT_SOURCE = {
     "plasticity": "a plastic structure material (yield_stress > 0 or a plastic/J2 type)",
 }
 
+# Effects that no solver can switch off by itself: turning them off while the content has them is contradictory.
+EFFECT_OFF_CONTRADICTION = {
+    "deformable_structure": "the scene has a structure section, which would still be simulated: for a rigid target "
+                            "remove the structure and coupling sections (the fluid then runs alone)",
+    "plasticity": "the structure material is plastic and solid_fem has no elastic-only mode of it: use an elastic "
+                  "material type (linear_elastic or neo_hookean), which never runs the return map",
+}
+
 CHECK_TIMEOUT_S = 60.0
 GRACE_AFTER_FAILURE_S = 5.0    # others may stop by themselves (the coupler names the lost peer, shuts the rest)
 GRACE_AFTER_SUCCESS_S = 10.0   # participants leave after SHUTDOWN
@@ -226,6 +234,8 @@ def compute_effects(scene):
             bad(field, f"expected true or false, got {json.dumps(value)}")
         if value and not content[effect]:
             bad(field, f"forced on, but the scene lacks {EFFECT_SOURCE[effect]}")
+        if not value and content[effect] and effect in EFFECT_OFF_CONTRADICTION:
+            bad(field, f"switched off, but {EFFECT_OFF_CONTRADICTION[effect]}")
     return [e for e in EFFECTS if overrides.get(e, content[e])]
 
 
@@ -731,7 +741,55 @@ def build_summary(base, out_dir, processes, history):
         }
     summary["metrics"] = metrics
     summary["components"] = components
+    summary["dt_cuts"] = merge_dt_cuts(out_dir, processes)
     return summary
+
+
+def merge_dt_cuts(out_dir, processes):
+    """Every dt cut of the run, by time: the standalone fluid's own (summary_fluid.json `dt_cuts`: rejected attempts
+    and CFL reductions) and the coupler's (its `coupling.dt_cuts`: who failed and why). Each entry: time, dt_before,
+    dt_after, process, reason (short code: picard_not_converged, newton_not_converged, coupling_not_converged,
+    inverted_element, not_finite, linear_solve_failed, cfl), detail (the solver's message); CFL entries also give
+    the number of consecutive steps they cover (`steps`)."""
+    cuts = []
+    for process in processes:
+        component = read_json(out_dir / f"summary_{process.component}.json")
+        if component is None:
+            continue
+        raw = component.get("dt_cuts")
+        if process.component == "coupling" and isinstance(component.get("coupling"), dict):
+            raw = component["coupling"].get("dt_cuts")
+        for cut in raw if isinstance(raw, list) else []:
+            if not isinstance(cut, dict):
+                continue
+            before = cut.get("dt_before", cut.get("dt"))
+            entry = {"time": cut.get("time"), "dt_before": before,
+                     "dt_after": cut.get("dt_after", 0.5 * before if is_number(before) else None),
+                     "process": cut.get("process", process.name),
+                     "reason": cut.get("code") or cut.get("reason"), "detail": cut.get("reason", "")}
+            if "steps" in cut:
+                entry["steps"] = cut["steps"]
+            cuts.append(entry)
+    cuts.sort(key=lambda c: c["time"] if is_number(c["time"]) else 0.0)
+    return cuts
+
+
+def print_dt_cuts(cuts, limit=20):
+    """One line per dt cut (time, dt before -> after, process, reason), the first `limit` of them."""
+    if not cuts:
+        return
+    def number(value, digits):
+        return f"{value:.{digits}g}" if is_number(value) else "?"
+
+    sys.stderr.write(f"pfsi: {len(cuts)} dt cut(s):\n")
+    for cut in cuts[:limit]:
+        steps = cut.get("steps", 1)
+        steps = f" over {steps} steps" if is_number(steps) and steps > 1 else ""
+        sys.stderr.write(f"  t = {number(cut['time'], 6)} s: dt {number(cut['dt_before'], 3)} -> "
+                         f"{number(cut['dt_after'], 3)} s, "
+                         f"{cut['process']}: {cut['reason']}{steps}\n")
+    if len(cuts) > limit:
+        sys.stderr.write(f"  ... and {len(cuts) - limit} more (summary.json dt_cuts)\n")
 
 
 def plot(out_dir, t_end):
@@ -872,7 +930,9 @@ def main(argv):
                  "exit_codes": {p.name: p.exit_code for p in processes}})
     if lost:
         base["lost_participant"] = lost
-    write_json(out_dir / "summary.json", build_summary(base, out_dir, processes, history))
+    summary = build_summary(base, out_dir, processes, history)
+    write_json(out_dir / "summary.json", summary)
+    print_dt_cuts(summary["dt_cuts"])
     if history:
         report(scene, scene_path, out_dir, any(p.role == "coupler" for p in processes))
     if history and not args.no_plots:

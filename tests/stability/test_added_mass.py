@@ -1,0 +1,13 @@
+"""Stability suite: cases/stability_added_mass.json (cases/stability.md) against the issue's pass criteria."""
+
+import unittest
+
+from stability_case import StabilityCase
+
+
+class AddedMass(StabilityCase):
+    scene = "stability_added_mass"
+
+
+if __name__ == "__main__":
+    unittest.main()

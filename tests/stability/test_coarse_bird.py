@@ -1,0 +1,13 @@
+"""Stability suite: cases/stability_coarse_bird.json (cases/stability.md) against the issue's pass criteria."""
+
+import unittest
+
+from stability_case import StabilityCase
+
+
+class CoarseBird(StabilityCase):
+    scene = "stability_coarse_bird"
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -1,0 +1,97 @@
+"""Effects (issue 6 item 4, docs/effects.md): a rigid-target scene starts exactly one process (the real fluid_pfem,
+no coupler, no solid_fem); switching gravity or viscosity off in the 100 m/s coarse bird removes it from the
+effects list and changes the impulse as expected; contradictory or unknown effects are bad input (exit 2).
+Cost is measured by `tools/stability_report.py --effects` (never timed here)."""
+
+import json
+import os
+import sys
+import tempfile
+import unittest
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "tools"))
+import launcher  # noqa: E402
+import stability_report  # noqa: E402
+
+OUT_ROOT = Path(os.environ.get("PFSI_TEST_OUT") or Path(tempfile.gettempdir()) / "pfsi_stability") / "effects"
+BIN_DIR = os.environ.get("PFSI_BIN_DIR")
+
+
+def run(content, name):
+    return stability_report.run_content(content, OUT_ROOT / name, BIN_DIR)
+
+
+class EffectOff(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.runs = {}
+        for effect in stability_report.EFFECT_COMPARISONS:
+            on, off = stability_report.effect_pair(effect)
+            cls.runs[effect] = (run(on, f"{effect}_on"), run(off, f"{effect}_off"))
+
+    def impulses(self, effect):
+        (code_on, on, _), (code_off, off, _) = self.runs[effect]
+        self.assertEqual((code_on, code_off), (0, 0), f"{on.get('message')} / {off.get('message')}")
+        return on, off, on["metrics"]["wall_impulse"], off["metrics"]["wall_impulse"]
+
+    def test_a_rigid_target_scene_starts_exactly_one_process(self):
+        (_, on, _), _ = self.runs["gravity"]
+        self.assertEqual(on["processes"], ["fluid_pfem"])
+        self.assertEqual(sorted(p.name for p in (OUT_ROOT / "gravity_on" / "run" / "logs").iterdir()),
+                         ["fluid_pfem.log"])
+        self.assertEqual(list(on["components"]), ["fluid"])
+
+    def test_gravity_off_changes_the_impulse_by_less_than_0_1_percent(self):
+        on, off, i_on, i_off = self.impulses("gravity")
+        self.assertEqual((on["effects"], off["effects"]), (["gravity", "viscosity"], ["viscosity"]))
+        # the weight m g over 4 ms is 0.84 N s/m = 0.04 % of m v = 2005 N s/m: the issue's bound is 0.1 %
+        self.assertLess(abs(i_off - i_on) / abs(i_on), 1e-3, f"impulse {i_on} with gravity, {i_off} without")
+        self.assertNotEqual(i_on, i_off, "gravity on and off gave the same impulse: was it switched at all?")
+
+    def test_viscosity_off_changes_the_impulse_by_less_than_0_1_percent(self):
+        # Re = rho v D / mu = 1.2e7: the viscous stress is negligible against the inertia of the impact
+        on, off, i_on, i_off = self.impulses("viscosity")
+        self.assertEqual((on["effects"], off["effects"]), (["viscosity"], []))
+        self.assertLess(abs(i_off - i_on) / abs(i_on), 1e-3, f"impulse {i_on} with viscosity, {i_off} without")
+        self.assertNotEqual(i_on, i_off, "viscosity on and off gave the same impulse: was it switched at all?")
+
+
+class ContradictoryEffects(unittest.TestCase):
+    def panel(self):
+        return json.loads((ROOT / "cases" / "stability_thin_panel.json").read_text())
+
+    def test_plasticity_off_with_a_plastic_material_is_bad_input(self):
+        content = self.panel()
+        content["effects"] = {"plasticity": False}
+        code, summary, _ = run(content, "plasticity_off")
+        self.assertEqual(code, 2)
+        self.assertTrue(summary["message"].startswith("effects.plasticity: switched off"), summary["message"])
+        self.assertEqual(summary["processes"], [])
+
+    def test_deformable_structure_off_with_a_structure_is_bad_input(self):
+        content = self.panel()
+        content["effects"] = {"deformable_structure": False}
+        with self.assertRaises(launcher.BadInput) as raised:
+            launcher.compute_effects(content)
+        self.assertIn("effects.deformable_structure: switched off", str(raised.exception))
+
+    def test_an_unknown_or_non_boolean_effect_is_bad_input(self):
+        for effects, field in (({"compressibility": False}, "effects.compressibility"),
+                               ({"gravity": 0}, "effects.gravity")):
+            content = self.panel()
+            content["effects"] = effects
+            with self.assertRaises(launcher.BadInput) as raised:
+                launcher.compute_effects(content)
+            self.assertTrue(str(raised.exception).startswith(field), str(raised.exception))
+
+    def test_an_elastic_material_is_no_plasticity(self):
+        content = self.panel()
+        self.assertIn("plasticity", launcher.compute_effects(content))
+        content["structure"]["material"] = {"type": "neo_hookean", "E": 69e9, "nu": 0.3, "density": 2700}
+        self.assertNotIn("plasticity", launcher.compute_effects(content))
+
+
+if __name__ == "__main__":
+    unittest.main()

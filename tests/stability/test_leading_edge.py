@@ -1,0 +1,13 @@
+"""Stability suite: cases/stability_leading_edge.json (cases/stability.md) against the issue's pass criteria."""
+
+import unittest
+
+from stability_case import StabilityCase
+
+
+class LeadingEdge(StabilityCase):
+    scene = "stability_leading_edge"
+
+
+if __name__ == "__main__":
+    unittest.main()

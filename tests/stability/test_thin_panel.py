@@ -1,0 +1,13 @@
+"""Stability suite: cases/stability_thin_panel.json (cases/stability.md) against the issue's pass criteria."""
+
+import unittest
+
+from stability_case import StabilityCase
+
+
+class ThinPanel(StabilityCase):
+    scene = "stability_thin_panel"
+
+
+if __name__ == "__main__":
+    unittest.main()
