@@ -1,5 +1,6 @@
 #include "solid_fem/MaterialsJ2.hpp"
 
+#include <atomic>
 #include <cmath>
 
 #include "solid_fem/Kinematics.hpp"
@@ -60,12 +61,19 @@ PrincipalReturn principalReturnMap(const ElasticConstants& elastic, const Harden
   return out;
 }
 
+namespace {
+std::atomic<std::uint64_t> g_returnMapCalls{0};
+}  // namespace
+
+std::uint64_t returnMapCalls() { return g_returnMapCalls.load(std::memory_order_relaxed); }
+
 StressResult J2Plasticity::respond(const Mat3& F, const MaterialState& old) const {
   const Mat3 FnInverse = old.deformationGradient.inverse();
   const Mat3 plasticInverse = FnInverse * old.elasticLeftCauchyGreen * FnInverse.transpose();  // C_p,n^{-1}
   const PlaneSpectral spectral = planeSpectralDecomposition(F * plasticInverse * F.transpose());
   const Eigen::Vector3d& x = spectral.values;
   const Eigen::Vector3d trialLogStrain = 0.5 * x.array().log().matrix();
+  g_returnMapCalls.fetch_add(1, std::memory_order_relaxed);
   const PrincipalReturn local = principalReturnMap(m_elastic, m_hardening, trialLogStrain, old.equivalentPlasticStrain);
 
   StressResult r;

@@ -3,6 +3,7 @@
 // with the return map on logarithmic principal stretches (Simo 1992, CMAME 99; Simo & Hughes 1998, Ch. 9;
 // de Souza Neto et al. 2008, Ch. 14). Why this choice: docs/solid-theory.md.
 
+#include <cstdint>
 #include <string>
 
 #include "solid_fem/Material.hpp"
@@ -43,6 +44,10 @@ struct PrincipalReturn {
 ///   D = kappa 1(x)1 + 2 mu (1 - 3 mu dg / q_tr) I_dev + 6 mu^2 (dg / q_tr - 1 / (3 mu + H')) N(x)N, N = s_tr/|s_tr|.
 PrincipalReturn principalReturnMap(const ElasticConstants& elastic, const Hardening& hardening,
                                    const Eigen::Vector3d& trialLogStrain, double plasticStrainAtStart);
+
+/// Calls of principalReturnMap by J2Plasticity::respond in this process so far (solid summary
+/// `solid_return_map_calls`: zero for a run whose materials are all elastic, docs/effects.md).
+std::uint64_t returnMapCalls();
 
 class J2Plasticity final : public Material {
  public:

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "common/Log.hpp"
+#include "solid_fem/MaterialsJ2.hpp"
 #include "solid_fem/SolidOutput.hpp"
 
 namespace pfsi::solid {
@@ -166,6 +167,7 @@ Json SolidSimulation::metrics() const {
       m_metrics.steps > 0 ? static_cast<double>(m_metrics.newtonIterations) / m_metrics.steps : 0.0;
   m["solid_newton_iterations_max"] = m_metrics.newtonIterationsMax;
   m["solid_dt_cuts"] = m_metrics.dtCuts;
+  m["solid_return_map_calls"] = returnMapCalls();
   return m;
 }
 

@@ -265,61 +265,91 @@ def markdown(results, command):
 # ----------------------------------------------------------------------------------------------------------
 
 EFFECTS_BASE = ROOT / "cases" / "bird_rigid_plate_coarse.json"
-EFFECT_COMPARISONS = ["gravity", "viscosity"]
+PLASTICITY_BASE = ROOT / "cases" / "solid_plastic_punch.json"
+EFFECT_COMPARISONS = ["gravity", "viscosity", "plasticity"]
+# Per comparison: the result metric compared and the cost figures (component summary, key path).
+EFFECT_RESULT = {"gravity": "wall_impulse", "viscosity": "wall_impulse", "plasticity": "solid_punch_fy_final"}
 
 
 def effect_pair(effect):
-    """(scene with the effect on, the same with "effects": {effect: false}) from the 100 m/s coarse bird on a
-    rigid plate; gravity (absent from that case) is added as (0, -9.81) m/s^2 for its comparison."""
-    on = json.loads(EFFECTS_BASE.read_text())
-    if effect == "gravity":
-        on["fluid"]["gravity"] = [0.0, -9.81]
+    """(scene with the effect on, the same scene with it off). gravity, viscosity: the 100 m/s coarse bird on a
+    rigid plate (gravity, absent there, added as (0, -9.81) m/s^2) and the same with "effects": {effect: false}.
+    plasticity: the J2 punch (cases/solid_plastic_punch.json) and the same block neo-Hookean (an elastic material
+    is how a scene switches plasticity off: the override is refused for a plastic material, docs/scene.md)."""
+    if effect == "plasticity":
+        on = json.loads(PLASTICITY_BASE.read_text())
+        off = json.loads(json.dumps(on))
+        material = on["structure"]["material"]
+        off["structure"]["material"] = {"type": "neo_hookean", "E": material["E"], "nu": material["nu"],
+                                        "density": material["density"]}
+    else:
+        on = json.loads(EFFECTS_BASE.read_text())
+        if effect == "gravity":
+            on["fluid"]["gravity"] = [0.0, -9.81]
+        off = json.loads(json.dumps(on))
+        off["effects"] = {effect: False}
     on["name"] = f"effects_{effect}_on"
-    off = json.loads(json.dumps(on))
     off["name"] = f"effects_{effect}_off"
-    off["effects"] = {effect: False}
     return on, off
 
 
 def run_content(content, out_dir, bin_dir=None, timeout=600):
-    """Writes content to out_dir/scene.json and runs it into out_dir/run; returns (exit code, summary, fluid
-    summary or None)."""
+    """Writes content to out_dir/scene.json and runs it into out_dir/run; returns (exit code, summary, the
+    standalone component's own summary or None)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     scene_path = out_dir / "scene.json"
     scene_path.write_text(json.dumps(content, indent=1))
     code, _ = run_scene(scene_path, out_dir / "run", bin_dir, timeout)
     summary = json.loads((out_dir / "run" / "summary.json").read_text())
-    fluid_path = out_dir / "run" / "summary_fluid.json"
-    fluid = json.loads(fluid_path.read_text()) if fluid_path.is_file() else None
-    return code, summary, fluid
+    component = None
+    for name in ("fluid", "solid"):
+        path = out_dir / "run" / f"summary_{name}.json"
+        if path.is_file():
+            component = json.loads(path.read_text())
+    return code, summary, component
 
 
 def effects_markdown(out_root, bin_dir, repeats):
     """Runs every comparison `repeats` times (on, off alternately) and tabulates result and cost."""
-    lines = ["| effect switched off | effects listed (on → off) | processes | wall impulse on → off (N s/m) | "
-             "change | fluid CPU: assembly s on → off (median) | whole run wall s on → off (median) |",
-             "|---|---|---|---|---|---|---|"]
+    lines = ["| effect off | effects listed (on → off) | processes | result on → off | change | "
+             "work counters on → off | steps on → off | cost on → off: s, median (min–max) |",
+             "|---|---|---|---|---|---|---|---|"]
     for effect in EFFECT_COMPARISONS:
         runs = {"on": [], "off": []}
         for k in range(repeats):
             for label, content in zip(("on", "off"), effect_pair(effect)):
-                code, summary, fluid = run_content(content, Path(out_root) / f"{effect}_{label}_{k}", bin_dir)
+                code, summary, component = run_content(content, Path(out_root) / f"{effect}_{label}_{k}", bin_dir)
                 if code != 0:
                     raise SystemExit(f"{content['name']}: exit {code}: {summary.get('message')}")
-                runs[label].append((summary, fluid))
+                runs[label].append((summary, component))
         on, off = runs["on"][0][0], runs["off"][0][0]
-        i_on, i_off = on["metrics"]["wall_impulse"], off["metrics"]["wall_impulse"]
+        key = EFFECT_RESULT[effect]
+        r_on, r_off = on["metrics"][key], off["metrics"][key]
 
-        def median(label, getter):
-            values = sorted(getter(s, f) for s, f in runs[label])
-            return values[len(values) // 2]
+        def spread(label, getter):
+            values = sorted(getter(s, c) for s, c in runs[label])
+            return f"{values[len(values) // 2]:.2f} ({values[0]:.2f}–{values[-1]:.2f})"
 
-        assembly = [median(label, lambda s, f: f["timings"]["assembly_s"]) for label in ("on", "off")]
-        wall = [median(label, lambda s, f: f["wall_time_s"]) for label in ("on", "off")]
+        if effect == "plasticity":
+            counters = (f"return map calls {on['metrics']['solid_return_map_calls']} → "
+                        f"{off['metrics']['solid_return_map_calls']}; Newton iterations per step "
+                        f"{on['metrics']['solid_newton_iterations_mean']:.1f} → "
+                        f"{off['metrics']['solid_newton_iterations_mean']:.1f}")
+            cost = (f"solid_fem wall {spread('on', lambda s, c: c['wall_time_s'])} → "
+                    f"{spread('off', lambda s, c: c['wall_time_s'])}")
+        else:
+            counters = (f"mass drift {fmt_pct(on['metrics']['mass_drift'])} → {fmt_pct(off['metrics']['mass_drift'])}")
+            cost = (f"assembly {spread('on', lambda s, c: c['timings']['assembly_s'])} → "
+                    f"{spread('off', lambda s, c: c['timings']['assembly_s'])}; fluid_pfem wall "
+                    f"{spread('on', lambda s, c: c['wall_time_s'])} → {spread('off', lambda s, c: c['wall_time_s'])}")
         lines.append(f"| {effect} | {', '.join(on['effects']) or 'none'} → {', '.join(off['effects']) or 'none'} | "
-                     f"{', '.join(on['processes'])} | {i_on:.4f} → {i_off:.4f} | {100 * (i_off - i_on) / i_on:+.4f} % | "
-                     f"{assembly[0]:.3f} → {assembly[1]:.3f} | {wall[0]:.2f} → {wall[1]:.2f} |")
+                     f"{', '.join(on['processes'])} | `{key}` {r_on:.4g} → {r_off:.4g} | "
+                     f"{100 * (r_off - r_on) / abs(r_on):+.4f} % | {counters} | {on['steps']} → {off['steps']} | "
+                     f"{cost} |")
+    lines.append("")
+    lines.append(f"Costs: median (min–max) of {repeats} runs per variant, alternating on and off; seconds from the "
+                 "standalone solver's summary (`timings.assembly_s`, `wall_time_s`).")
     return "\n".join(lines) + "\n"
 
 

@@ -173,6 +173,10 @@ TEST(Coupler, FailedSolveRejectsHalvesDtRetriesAndRegrows) {
   EXPECT_NEAR(r.summary["coupling"]["dt_cuts"][0]["time"].get<double>(), 0.02, 1e-12);
   EXPECT_NE(r.summary["coupling"]["dt_cuts"][0]["reason"].get<std::string>().find("fake_structure not_converged"),
             std::string::npos);
+  EXPECT_EQ(r.summary["coupling"]["dt_cuts"][0]["process"], "fake_structure");
+  EXPECT_EQ(r.summary["coupling"]["dt_cuts"][0]["code"], "newton_not_converged");
+  EXPECT_DOUBLE_EQ(r.summary["coupling"]["dt_cuts"][0]["dt_before"].get<double>(), 0.01);
+  EXPECT_DOUBLE_EQ(r.summary["coupling"]["dt_cuts"][0]["dt_after"].get<double>(), 0.005);
   EXPECT_EQ(fluid.rejected, (std::vector<std::int64_t>{3}));
   EXPECT_EQ(structure.rejected, (std::vector<std::int64_t>{3}));
   // Attempts: 0.01, 0.01, 0.01 (rejected), 0.005 (retry), then regrown to 0.01 = dt_max.
@@ -215,6 +219,8 @@ TEST(Coupler, NonConvergenceRejectsTheStep) {
   EXPECT_EQ(r.summary["steps"], 0);
   EXPECT_NE(r.summary["coupling"]["dt_cuts"][0]["reason"].get<std::string>().find("no convergence in 3 iterations"),
             std::string::npos);
+  EXPECT_EQ(r.summary["coupling"]["dt_cuts"][0]["process"], "coupler");
+  EXPECT_EQ(r.summary["coupling"]["dt_cuts"][0]["code"], "coupling_not_converged");
 }
 
 TEST(Coupler, NonFiniteInterfaceValuesFailTheAttemptAtOnce) {
@@ -224,6 +230,7 @@ TEST(Coupler, NonFiniteInterfaceValuesFailTheAttemptAtOnce) {
   const CaseResult r = runCase(s, fluid, structure, outDir("not_finite"));
   EXPECT_EQ(r.code, ExitCode::NumericalFailure);
   EXPECT_NE(r.summary["coupling"]["dt_cuts"][0]["reason"].get<std::string>().find("not finite"), std::string::npos);
+  EXPECT_EQ(r.summary["coupling"]["dt_cuts"][0]["code"], "not_finite");
   EXPECT_EQ(fluid.solves, 7);  // one solve per attempt, 7 attempts down to dt_min
 }
 

@@ -1,6 +1,7 @@
 """Effects (issue 6 item 4, docs/effects.md): a rigid-target scene starts exactly one process (the real fluid_pfem,
 no coupler, no solid_fem); switching gravity or viscosity off in the 100 m/s coarse bird removes it from the
-effects list and changes the impulse as expected; contradictory or unknown effects are bad input (exit 2).
+effects list and changes the impulse as expected; an elastic block instead of the J2 punch runs no return map;
+contradictory or unknown effects are bad input (exit 2).
 Cost is measured by `tools/stability_report.py --effects` (never timed here)."""
 
 import json
@@ -49,6 +50,25 @@ class EffectOff(unittest.TestCase):
         # the weight m g over 4 ms is 0.84 N s/m = 0.04 % of m v = 2005 N s/m: the issue's bound is 0.1 %
         self.assertLess(abs(i_off - i_on) / abs(i_on), 1e-3, f"impulse {i_on} with gravity, {i_off} without")
         self.assertNotEqual(i_on, i_off, "gravity on and off gave the same impulse: was it switched at all?")
+
+    def test_an_elastic_target_runs_no_return_map(self):
+        (code_on, on, _), (code_off, off, _) = self.runs["plasticity"]
+        self.assertEqual((code_on, code_off), (0, 0), f"{on.get('message')} / {off.get('message')}")
+        self.assertEqual((on["processes"], off["processes"]), (["solid_fem"], ["solid_fem"]))
+        self.assertEqual((on["effects"], off["effects"]), (["deformable_structure", "plasticity"],
+                                                           ["deformable_structure"]))
+        m_on, m_off = on["metrics"], off["metrics"]
+        # every quadrature point of the 50 x 50 F-bar block calls the J2 return map in every Newton iteration
+        elements = 50 * 50
+        self.assertGreaterEqual(m_on["solid_return_map_calls"], 4 * elements * on["steps"])
+        self.assertEqual(m_off["solid_return_map_calls"], 0)
+        self.assertGreater(m_on["solid_equivalent_plastic_strain_max"], 0.0)
+        self.assertEqual(m_off["solid_equivalent_plastic_strain_max"], 0.0)
+        # the plastic block is limited to about Prandtl's (2 + pi) sigma_y / sqrt(3) = 2.97 N/m; the elastic one
+        # is not: it needs more than twice that force for the same 0.01 m indentation
+        prandtl = (2 + 3.141592653589793) * 1.0 / 3 ** 0.5
+        self.assertLess(abs(m_on["solid_punch_fy_final"]), 1.1 * prandtl)
+        self.assertGreater(abs(m_off["solid_punch_fy_final"]), 2 * prandtl)
 
     def test_viscosity_off_changes_the_impulse_by_less_than_0_1_percent(self):
         # Re = rho v D / mu = 1.2e7: the viscous stress is negligible against the inertia of the impact
