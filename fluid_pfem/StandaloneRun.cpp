@@ -49,8 +49,8 @@ int runStandalone(const FluidScene& scene, const std::string& directory) {
   auto lastProgress = Clock::now() - std::chrono::seconds(1);
   std::string status = "ok", message;
   ExitCode exitCode = ExitCode::Ok;
-  // Every dt cut with its reason: a rejected attempt (retried with dt/2), or the CFL limit taking dt below the
-  // last accepted dt (consecutive CFL cuts merged into one entry with its step count).
+  // Every dt cut with its reason: a rejected attempt (retried with dt/2), or the CFL limit taking dt more than 1 %
+  // below the last accepted dt (the following CFL-limited decreases merged into that entry, with its step count).
   Json dtCuts = Json::array();
   double lastAcceptedDt = 0;
   bool lastWasCflCut = false;
@@ -84,12 +84,12 @@ int runStandalone(const FluidScene& scene, const std::string& directory) {
     if (cflCut && lastWasCflCut) {
       dtCuts.back()["dt_after"] = dt;
       dtCuts.back()["steps"] = dtCuts.back()["steps"].get<int>() + 1;
-    } else if (cflCut) {
+    } else if (cflCut && dt < 0.99 * lastAcceptedDt) {  // a new CFL entry starts with a drop of more than 1 %
       Json cut = dtCut(sim.state().time - dt, lastAcceptedDt, dt, "cfl", "max |v| dt <= cfl h_min");
       cut["steps"] = 1;
       dtCuts.push_back(cut);
     }
-    lastWasCflCut = cflCut;
+    lastWasCflCut = cflCut && (lastWasCflCut || dt < 0.99 * lastAcceptedDt);
     lastAcceptedDt = dt;
     dtLimit = std::min(time.dtMax, dtLimit * std::pow(2.0, 1.0 / 7.0));
     recorder.recordStep(sim, report);

@@ -344,7 +344,7 @@ def effects_markdown(out_root, bin_dir, repeats):
                     f"{spread('off', lambda s, c: c['timings']['assembly_s'])}; fluid_pfem wall "
                     f"{spread('on', lambda s, c: c['wall_time_s'])} → {spread('off', lambda s, c: c['wall_time_s'])}")
         lines.append(f"| {effect} | {', '.join(on['effects']) or 'none'} → {', '.join(off['effects']) or 'none'} | "
-                     f"{', '.join(on['processes'])} | `{key}` {r_on:.4g} → {r_off:.4g} | "
+                     f"{', '.join(on['processes'])} | `{key}` {r_on:.7g} → {r_off:.7g} | "
                      f"{100 * (r_off - r_on) / abs(r_on):+.4f} % | {counters} | {on['steps']} → {off['steps']} | "
                      f"{cost} |")
     lines.append("")

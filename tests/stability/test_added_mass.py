@@ -2,10 +2,10 @@
 
 import unittest
 
-from stability_case import StabilityCase
+import stability_case
 
 
-class AddedMass(StabilityCase):
+class AddedMass(stability_case.StabilityCase):
     scene = "stability_added_mass"
 
 

@@ -2,10 +2,10 @@
 
 import unittest
 
-from stability_case import StabilityCase
+import stability_case
 
 
-class CoarseBird(StabilityCase):
+class CoarseBird(stability_case.StabilityCase):
     scene = "stability_coarse_bird"
 
 

@@ -2,10 +2,10 @@
 
 import unittest
 
-from stability_case import StabilityCase
+import stability_case
 
 
-class Grazing15(StabilityCase):
+class Grazing15(stability_case.StabilityCase):
     scene = "stability_grazing_15"
 
 

@@ -2,10 +2,10 @@
 
 import unittest
 
-from stability_case import StabilityCase
+import stability_case
 
 
-class Impact300(StabilityCase):
+class Impact300(stability_case.StabilityCase):
     scene = "stability_impact_300"
 
 

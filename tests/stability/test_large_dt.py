@@ -2,10 +2,10 @@
 
 import unittest
 
-from stability_case import StabilityCase
+import stability_case
 
 
-class LargeDt(StabilityCase):
+class LargeDt(stability_case.StabilityCase):
     scene = "stability_large_dt"
 
 

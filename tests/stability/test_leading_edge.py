@@ -2,10 +2,10 @@
 
 import unittest
 
-from stability_case import StabilityCase
+import stability_case
 
 
-class LeadingEdge(StabilityCase):
+class LeadingEdge(stability_case.StabilityCase):
     scene = "stability_leading_edge"
 
 

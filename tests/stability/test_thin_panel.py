@@ -2,10 +2,10 @@
 
 import unittest
 
-from stability_case import StabilityCase
+import stability_case
 
 
-class ThinPanel(StabilityCase):
+class ThinPanel(stability_case.StabilityCase):
     scene = "stability_thin_panel"
 
 
