@@ -33,8 +33,12 @@ RunResult runStandalone(SolidSimulation& sim) {
       dt = std::min(dt * growth, time.dtMax);
       continue;
     }
-    sim.countDtCut();
     dt = 0.5 * h;
+    const char* code = stats.status == SolveStatus::NotConverged ? "newton_not_converged" : toString(stats.status);
+    sim.recordDtCut({{"time", t}, {"dt", h}, {"dt_before", h}, {"dt_after", dt}, {"process", "solid_fem"},
+                     {"code", code},
+                     {"reason", std::string(toString(stats.status)) + " after " + std::to_string(stats.iterations) +
+                                    " Newton iterations, residual " + std::to_string(stats.residual)}});
     logWarning("step at t = " + std::to_string(t) + " with dt = " + std::to_string(h) + " failed (" +
                toString(stats.status) + ", " + std::to_string(stats.iterations) + " iterations, residual " +
                std::to_string(stats.residual) + "); retrying with dt = " + std::to_string(dt));

@@ -182,7 +182,8 @@ Json SolidSimulation::summary(const std::string& status, int exitCode, double wa
               {"dofs", m_setup->mesh.dofCount()},
               {"elements", m_setup->mesh.cells.size()},
               {"material", m_setup->material->name()},
-              {"metrics", metrics()}};
+              {"metrics", metrics()},
+              {"dt_cuts", m_dtCutList}};
 }
 
 void SolidSimulation::writeSummary(const std::string& status, int exitCode, double wallSeconds) const {

@@ -53,6 +53,12 @@ class SolidSimulation {
   /// The metrics object of the summary.
   Json metrics() const;
   void countDtCut() { ++m_metrics.dtCuts; }
+  /// Count a standalone dt cut and list it in the summary's `dt_cuts` (time, dt_before, dt_after, process, code,
+  /// reason: the format of the coupler's, docs/launcher.md).
+  void recordDtCut(const Json& cut) {
+    countDtCut();
+    m_dtCutList.push_back(cut);
+  }
 
   const SolidSetup& setup() const { return *m_setup; }
   const TimeIntegrator& integrator() const { return *m_integrator; }
@@ -73,6 +79,7 @@ class SolidSimulation {
   std::unique_ptr<PvdSeries> m_pvd;
   CsvWriter m_history;
   RunMetrics m_metrics;
+  Json m_dtCutList = Json::array();
   double m_nextOutput = 0.0;
   double m_lastFrameTime = -1.0;
 };

@@ -16,9 +16,12 @@ Pass criteria (the issue's, never loosened; `check()` below):
   state: the run did not stop on an inverted element (accepted steps are checked by the solvers, which reject
   a step with J <= 0; such rejections are dt cuts and are listed);
 - mass drift < 2 %: max over accepted steps of |fluid_mass / fluid_mass(0) - 1|;
-- energy: the total mechanical energy E(t) never exceeds E(0) by more than 1 % of E(0): max_t (E - E0) / E0
-  <= 0.01. E = the summary's `energy_max_rise` when the run reports it (the fluid/coupled energy budget), else
-  from history.csv: fluid kinetic (+ potential when reported) + structure kinetic + internal energy;
+- energy: the total energy never rises above its initial value by more than 1 %: max_t (E - E0) / scale <= 0.01,
+  with the runs' own energy budget (docs/fluid.md "Energy"): rigid targets `energy_max_rise` (E = the fluid's
+  balance K + potential + viscous dissipation + work on walls, scale = K(0) + the range of the potential),
+  coupled runs `coupled_energy_max_rise` (tools/coupled_report.py: fluid balance - interface work + structure
+  kinetic + elastic + plastic). A run without them: E = fluid kinetic (+ potential) + structure kinetic +
+  internal energy from history.csv, scale = E0;
 - coupling converged at every accepted step (coupled runs): the coupler's `converged_all` is true.
 
 --effects: the effect-off comparisons of docs/effects.md instead: the 100 m/s coarse bird with each effect on and
@@ -167,9 +170,11 @@ def analyse(out_dir, scene):
         r["mass_drift_max"] = metrics.get("area_drift_max")
         r["mass_drift_final"] = metrics.get("mass_drift")
     # energy
-    if isinstance(metrics.get("energy_max_rise"), (int, float)):
-        r["energy_max_rise"] = metrics["energy_max_rise"]
-        r["energy_source"] = "summary energy_max_rise"
+    coupled = "coupler" in r["processes"]
+    key = "coupled_energy_max_rise" if coupled else "energy_max_rise"
+    if isinstance(metrics.get(key), (int, float)):
+        r["energy_max_rise"] = metrics[key]
+        r["energy_source"] = f"summary {key}"
     else:
         series, what = energy_series(header, rows, scene)
         initial = metrics.get("kinetic_energy_initial") if what.startswith("kinetic_energy") and \

@@ -9,7 +9,7 @@ if(NOT (TARGET fluid_pfem AND TARGET solid_fem AND TARGET coupler))
 endif()
 add_custom_target(stability_deps DEPENDS fluid_pfem solid_fem coupler)
 pfsi_add_python_tests(SCRIPTS impact_300:stability grazing_15:stability leading_edge:stability
-                      coarse_bird:stability large_dt:stability effects:stability LABELS "fluid" TIMEOUT 300)
+                      coarse_bird:stability large_dt:stability effects:stability dt_cuts:stability LABELS "fluid" TIMEOUT 300)
 pfsi_add_python_tests(SCRIPTS added_mass:stability thin_panel:stability LABELS "coupler" TIMEOUT 400)
 
 # Known failures (measured 2026-12-13 on main 79fb64c, docs/stability.md). Each test stays in the suite, disabled,
