@@ -207,8 +207,7 @@ def check(r):
     if r["mass_drift_max"] is None or not r["mass_drift_max"] < MASS_DRIFT_MAX:
         failures.append(f"mass drift max {fmt_pct(r['mass_drift_max'])} (criterion < 2 %)")
     if r["energy_max_rise"] is None or not r["energy_max_rise"] <= ENERGY_RISE_MAX:
-        failures.append(f"energy max rise {fmt_pct(r['energy_max_rise'])} of E0 (criterion <= 1 %; "
-                        f"{r['energy_source']})")
+        failures.append(f"energy max rise {fmt_pct(r['energy_max_rise'])} (criterion <= 1 %; {r['energy_source']})")
     if r["coupled"] and r["coupling_converged_all"] is not True:
         failures.append(f"coupling not converged at every accepted step (converged_all = "
                         f"{r['coupling_converged_all']})")
