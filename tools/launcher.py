@@ -746,8 +746,9 @@ def build_summary(base, out_dir, processes, history):
 
 
 def merge_dt_cuts(out_dir, processes):
-    """Every dt cut of the run, by time: the standalone fluid's own (summary_fluid.json `dt_cuts`: rejected attempts
-    and CFL reductions) and the coupler's (its `coupling.dt_cuts`: who failed and why). Each entry: time, dt_before,
+    """Every dt cut of the run, by time: a standalone solver's own (summary_fluid.json `dt_cuts`: rejected attempts
+    and CFL reductions; summary_solid.json `dt_cuts`) and the coupler's (its `coupling.dt_cuts`: who failed and
+    why; the participants list none of their own in a coupled run). Each entry: time, dt_before,
     dt_after, process, reason (short code: picard_not_converged, newton_not_converged, coupling_not_converged,
     inverted_element, not_finite, linear_solve_failed, cfl), detail (the solver's message); CFL entries also give
     the number of consecutive steps they cover (`steps`)."""
@@ -778,6 +779,7 @@ def print_dt_cuts(cuts, limit=20):
     """One line per dt cut (time, dt before -> after, process, reason), the first `limit` of them."""
     if not cuts:
         return
+
     def number(value, digits):
         return f"{value:.{digits}g}" if is_number(value) else "?"
 

@@ -12,7 +12,7 @@ pfsi_add_python_tests(SCRIPTS impact_300:stability grazing_15:stability leading_
                       coarse_bird:stability large_dt:stability effects:stability dt_cuts:stability LABELS "fluid" TIMEOUT 300)
 pfsi_add_python_tests(SCRIPTS added_mass:stability thin_panel:stability LABELS "coupler" TIMEOUT 400)
 
-# Known failures (measured 2026-12-13 on main 0466732 + this suite, docs/stability.md). Each test stays in the
+# Known failures (measured 2026-12-13 on main c5738cb + this suite, docs/stability.md). Each test stays in the
 # suite, disabled, until its cause is fixed; the criteria are never loosened. Enable one after the fix by deleting
 # its line here (run a disabled one by hand: tools/stability_report.py cases/stability_NAME.json).
 # Cause: the PFEM area drift of the coarse bird (docs/fluid-remeshing.md); everything else passes unless noted.
@@ -21,4 +21,4 @@ set_tests_properties(stability.grazing_15 PROPERTIES DISABLED TRUE)    # mass +6
 set_tests_properties(stability.leading_edge PROPERTIES DISABLED TRUE)  # mass +35.4 %
 set_tests_properties(stability.coarse_bird PROPERTIES DISABLED TRUE)   # mass +17.1 %
 set_tests_properties(stability.large_dt PROPERTIES DISABLED TRUE)      # mass +16.5 % (11 inverted-element cuts recovered)
-set_tests_properties(stability.thin_panel PROPERTIES DISABLED TRUE)    # mass +4.3 % (3 solid cuts recovered, converged)
+set_tests_properties(stability.thin_panel PROPERTIES DISABLED TRUE)    # mass +4.6 % (4 solid cuts recovered, converged)
