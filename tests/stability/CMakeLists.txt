@@ -12,13 +12,15 @@ pfsi_add_python_tests(SCRIPTS impact_300:stability grazing_15:stability leading_
                       coarse_bird:stability large_dt:stability effects:stability dt_cuts:stability LABELS "fluid" TIMEOUT 300)
 pfsi_add_python_tests(SCRIPTS added_mass:stability thin_panel:stability LABELS "coupler" TIMEOUT 400)
 
-# Known failures (measured 2026-12-13 on main c5738cb + this suite, docs/stability.md). Each test stays in the
+# Known failures (measured 2026-12-13 on main 931c43b + this suite, docs/stability.md). Each test stays in the
 # suite, disabled, until its cause is fixed; the criteria are never loosened. Enable one after the fix by deleting
 # its line here (run a disabled one by hand: tools/stability_report.py cases/stability_NAME.json).
-# Cause: the PFEM area drift of the coarse bird (docs/fluid-remeshing.md); everything else passes unless noted.
-set_tests_properties(stability.impact_300 PROPERTIES DISABLED TRUE)    # mass +17.1 % (criterion < 2 %)
-set_tests_properties(stability.grazing_15 PROPERTIES DISABLED TRUE)    # mass +67.5 %, energy balance +38.2 % (<= 1 %)
-set_tests_properties(stability.leading_edge PROPERTIES DISABLED TRUE)  # mass +35.4 %
-set_tests_properties(stability.coarse_bird PROPERTIES DISABLED TRUE)   # mass +17.1 %
-set_tests_properties(stability.large_dt PROPERTIES DISABLED TRUE)      # mass +16.5 % (11 inverted-element cuts recovered)
-set_tests_properties(stability.thin_panel PROPERTIES DISABLED TRUE)    # mass +4.6 % (4 solid cuts recovered, converged)
+# Mass: the PFEM remeshing area drift of the coarse bird (docs/fluid-remeshing.md); all else passes unless noted.
+set_tests_properties(stability.impact_300 PROPERTIES DISABLED TRUE)    # mass max +25.4 % (criterion < 2 %)
+set_tests_properties(stability.grazing_15 PROPERTIES DISABLED TRUE)    # mass max +58.8 %, energy balance +4.6 % (<= 1 %)
+set_tests_properties(stability.leading_edge PROPERTIES DISABLED TRUE)  # mass max +27.9 %
+set_tests_properties(stability.coarse_bird PROPERTIES DISABLED TRUE)   # mass max +25.4 %
+set_tests_properties(stability.large_dt PROPERTIES DISABLED TRUE)      # mass max +10.6 % (7 inverted-element cuts recovered)
+# Does not complete since the weak free-surface pressure (main 96a2bea): step 1 inverts solid elements, then the
+# coupling does not converge down to dt_min (exit 3). Before: completed, converged, mass +4.6 %.
+set_tests_properties(stability.thin_panel PROPERTIES DISABLED TRUE)
