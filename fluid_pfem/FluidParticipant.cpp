@@ -44,7 +44,8 @@ protocol::SolveResult FluidParticipant::solve(std::int64_t, int, const protocol:
                    std::to_string(d.values.size()));
     for (std::size_t i = 0; i < nodes.size(); ++i) {
       const Vec2 target = m_reference[i] + Vec2(d.values[2 * i], d.values[2 * i + 1]);
-      moved.particles.v[nodes[i]] = (target - m_checkpoint.particles.x[nodes[i]]) / m_dt;
+      // Over the step the particle moves to x0 + d; its velocity at t_n (v, the inertia history) is kept.
+      moved.particles.vStep[nodes[i]] = (target - m_checkpoint.particles.x[nodes[i]]) / m_dt;
     }
   }
   m_sim.restore(moved);

@@ -2,7 +2,8 @@
 // fluid_pfem as a coupled participant (role fluid; protocol/Participant.hpp, docs/fluid.md "Coupled mode"): the
 // particles of the walls marked "interface": true are the structure's wetted edge. Input "displacement"
 // (2/node, from the reference configuration) places them at x0 + d at the end of the step; over the step they move
-// with v = (x0 + d - x_n)/dt = (d - d_n)/dt. Output "force" (2/node, order of interfaceMesh()): the nodal reactions,
+// with vStep = (x0 + d - x_n)/dt = (d - d_n)/dt,
+// keeping their velocity at t_n (v, the previous step's (d_n - d_{n-1})/dt) as the inertia history. Output "force" (2/node, order of interfaceMesh()): the nodal reactions,
 // the force ON the structure BY the fluid, N/m. Every solve restarts from the state saved by beginStep.
 
 #include <optional>

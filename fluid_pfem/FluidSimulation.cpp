@@ -46,7 +46,7 @@ StepReport FluidSimulation::attemptStep(double dt) {
   const Particles& p = m_state.particles;
   for (std::size_t a = 0; a < p.size(); ++a) {
     if (!p.isWall(a)) continue;
-    const double work = dt * m_state.wallReactions[a].dot(p.v[a]);
+    const double work = dt * m_state.wallReactions[a].dot(p.vStep[a]);
     report.wallWork += work;
     if (m_scene.interfaceWalls[p.wallId[a]]) report.interfaceWork += work;
   }

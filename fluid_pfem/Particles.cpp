@@ -8,6 +8,7 @@ std::size_t Particles::add(const Vec2& pos, const Vec2& vel, double pressure, No
                            double spacing, std::int64_t id) {
   x.push_back(pos);
   v.push_back(vel);
+  vStep.push_back(vel);
   p.push_back(pressure);
   kind.push_back(k);
   wallId.push_back(wall);
@@ -34,6 +35,7 @@ void Particles::erase(const std::vector<bool>& remove) {
   assert(remove.size() == size());
   compact(x, remove);
   compact(v, remove);
+  compact(vStep, remove);
   compact(p, remove);
   compact(kind, remove);
   compact(wallId, remove);

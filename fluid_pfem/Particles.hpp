@@ -16,9 +16,14 @@ enum class NodeKind : std::uint8_t { Fluid = 0, Wall = 1 };
 
 /// Particles as a structure of arrays. Wall particles discretize the walls (and, coupled, the structure's
 /// wetted edge); their motion is prescribed. Fluid particles carry the flow.
+/// Velocities of wall particles: `v` is the wall's velocity at t_n (the history of the inertia and PSPG terms, as
+/// for fluid particles), `vStep` the velocity prescribed over the step t_n -> t_{n+1} (x_{n+1} = x_n + dt vStep);
+/// after a step v = vStep (backward Euler). They differ when the wall accelerates (coupled: the structure's
+/// motion); a wall of constant velocity has v = vStep.
 struct Particles {
   std::vector<Vec2> x;              ///< position, m
-  std::vector<Vec2> v;              ///< velocity, m/s
+  std::vector<Vec2> v;              ///< velocity at t_n, m/s
+  std::vector<Vec2> vStep;          ///< wall particles: velocity over the step, m/s (fluid particles: = v at creation, unused)
   std::vector<double> p;            ///< pressure, Pa
   std::vector<NodeKind> kind;
   std::vector<int> wallId;          ///< index of the wall a wall particle belongs to, -1 for fluid
@@ -28,7 +33,7 @@ struct Particles {
 
   std::size_t size() const { return x.size(); }
   bool isWall(std::size_t i) const { return kind[i] == NodeKind::Wall; }
-  /// Append one particle; returns its index.
+  /// Append one particle (vStep = vel); returns its index.
   std::size_t add(const Vec2& pos, const Vec2& vel, double pressure, NodeKind k, int wall, int body, double spacing,
                   std::int64_t id);
   /// Remove the particles flagged in `remove` (size() entries), keeping the order of the others.

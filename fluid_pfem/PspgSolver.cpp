@@ -102,11 +102,11 @@ void PspgSolver::numberUnknowns(const Particles& particles, const FluidMesh& mes
       const Vec2 nrm = normals[a];
       d.basis.col(0) = Vec2(-nrm.y(), nrm.x());
       d.basis.col(1).setZero();
-      d.fixedVelocity = particles.v[a].dot(nrm) * nrm;
+      d.fixedVelocity = particles.vStep[a].dot(nrm) * nrm;
       d.velocity[0] = next++;
     } else {
       d.basis.setZero();
-      d.fixedVelocity = particles.v[a];
+      d.fixedVelocity = particles.vStep[a];
     }
     if (!mesh.freeSurface[a] || weakSurface) d.pressure = next++;
   }
@@ -128,9 +128,9 @@ void PspgSolver::numberUnknowns(const Particles& particles, const FluidMesh& mes
   m_isPressure.assign(next, 0);
   for (const NodeDofs& d : m_dofs)
     if (d.pressure >= 0) m_isPressure[d.pressure] = 1;
-  // Velocity history v_n: particles.v, except at free-slip wall particles (particles.v is the wall's velocity):
-  // normal part the wall's, tangential part the mean v_n of the fluid particles sharing a triangle with it (the
-  // wall's own if there are none).
+  // Velocity history v_n: particles.v (wall particles: the wall's velocity at t_n, not the one over the step),
+  // except at free-slip wall particles: normal part the wall's at t_n, tangential part the mean v_n of the fluid
+  // particles sharing a triangle with it (the wall's own if there are none).
   m_history = particles.v;
   std::vector<Vec2> fluidSum(n, Vec2::Zero());
   std::vector<int> fluidCount(n, 0);
@@ -146,7 +146,8 @@ void PspgSolver::numberUnknowns(const Particles& particles, const FluidMesh& mes
     if (!particles.isWall(a) || m_dofs[a].velocity[0] < 0) continue;
     const Vec2 tangent = m_dofs[a].basis.col(0);
     const Vec2 along = fluidCount[a] > 0 ? Vec2(fluidSum[a] / fluidCount[a]) : particles.v[a];
-    m_history[a] = m_dofs[a].fixedVelocity + along.dot(tangent) * tangent;
+    const Vec2 wallNormalPart = particles.v[a] - particles.v[a].dot(tangent) * tangent;
+    m_history[a] = wallNormalPart + along.dot(tangent) * tangent;
   }
   m_unknowns = next;
 }
@@ -471,8 +472,10 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
   }
   result.timings.assembly += secondsSince(start);
 
-  // Picard starts from v_n at fluid nodes and from the prescribed velocity at wall nodes.
+  // Picard starts from v_n at fluid nodes and from the velocity prescribed over the step at wall nodes.
   std::vector<Vec2> v = particles.v, x(n);
+  for (std::size_t a = 0; a < n; ++a)
+    if (particles.isWall(a)) v[a] = particles.vStep[a];
   std::vector<double> p(n, settings.surfacePressure);
   double hSum = 0;
   int meshNodes = 0;
@@ -492,7 +495,7 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
   for (int k = 1; k <= settings.picardMaxIterations && !converged; ++k) {
     result.iterations = k;
     for (std::size_t a = 0; a < n; ++a)
-      x[a] = particles.x[a] + theta * dt * (particles.isWall(a) ? particles.v[a] : v[a]);
+      x[a] = particles.x[a] + theta * dt * (particles.isWall(a) ? particles.vStep[a] : v[a]);
     vAssembled = v;
     start = Clock::now();
     const bool valid = assemble(particles, mesh, bodies, settings, dt, x, v);
@@ -570,7 +573,7 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
       v[a] = particles.v[a] + dt * settings.gravity;
       p[a] = settings.surfacePressure;
     }
-    x[a] = particles.x[a] + dt * (particles.isWall(a) ? particles.v[a] : v[a]);
+    x[a] = particles.x[a] + dt * (particles.isWall(a) ? particles.vStep[a] : v[a]);
   }
   for (const auto& t : mesh.triangles)
     if (!(triangleGeometry(x[t[0]], x[t[1]], x[t[2]]).area > 0)) {
@@ -581,15 +584,15 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
   if (m_unknowns > 0) {
     std::vector<Vec2> xAssembled(n);
     for (std::size_t a = 0; a < n; ++a)
-      xAssembled[a] = particles.x[a] + theta * dt * (particles.isWall(a) ? particles.v[a] : vAssembled[a]);
+      xAssembled[a] = particles.x[a] + theta * dt * (particles.isWall(a) ? particles.vStep[a] : vAssembled[a]);
     result.wallReactions = reactions(particles, mesh, bodies, settings, dt, xAssembled, vAssembled, v, p);
     result.viscousDissipation = dt * viscousPower(particles, mesh, bodies, xAssembled, v);
   } else {
     result.wallReactions.assign(n, Vec2::Zero());
   }
-  // Wall particles keep their prescribed velocity (a free-slip wall's tangential fluid velocity is not theirs).
-  for (std::size_t a = 0; a < n; ++a)
-    if (!particles.isWall(a)) particles.v[a] = v[a];
+  // Wall particles: v_{n+1} = the velocity over the step (a free-slip wall's tangential fluid velocity is not
+  // theirs).
+  for (std::size_t a = 0; a < n; ++a) particles.v[a] = particles.isWall(a) ? particles.vStep[a] : v[a];
   particles.x = x;
   particles.p = p;
   return result;

@@ -96,8 +96,9 @@ class PspgSolver {
   /// UMFPACK with its symmetric strategy (AMD ordering of A + A^T): the (v, p) pattern is structurally symmetric.
   PspgSolver();
 
-  /// Advance `particles` (state at t_n; wall particles carry the velocity prescribed over the step) by dt on the
-  /// connectivity `mesh`. On success particles hold t_{n+1}; on failure they are left unchanged.
+  /// Advance `particles` (state at t_n; wall particles: v at t_n, vStep prescribed over the step) by dt on the
+  /// connectivity `mesh`. On success particles hold t_{n+1} (wall particles v = vStep); on failure they are left
+  /// unchanged.
   PspgStepResult step(Particles& particles, const FluidMesh& mesh, const std::vector<FluidProperties>& bodies,
                       const PspgSettings& settings, double dt);
 

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "common/Error.hpp"
 
@@ -85,4 +87,75 @@ TEST(FluidParticipant, InterfaceForceCarriesTheWaterAboveThePanel) {
   EXPECT_NEAR(fy, -weightOverPanel, 1e-6 * weightOverPanel);
   participant.acceptStep();
   EXPECT_THROW(participant.acceptStep(), InputError);
+}
+
+namespace {
+
+/// Column `name` of the history_fluid.csv in `dir`.
+std::vector<double> historyColumn(const std::string& dir, const std::string& name) {
+  std::ifstream csv(dir + "/history_fluid.csv");
+  std::string line, cell;
+  std::getline(csv, line);
+  std::size_t index = 0, found = std::string::npos;
+  for (std::stringstream header(line); std::getline(header, cell, ','); ++index)
+    if (cell == name) found = index;
+  std::vector<double> values;
+  while (found != std::string::npos && std::getline(csv, line)) {
+    std::stringstream row(line);
+    for (std::size_t c = 0; c <= found && std::getline(row, cell, ','); ++c)
+      if (c == found) values.push_back(std::stod(cell));
+  }
+  return values;
+}
+
+/// An interface tank (floor and sides, the water 0.2 x 0.1 m inside) moved up with constant acceleration a from
+/// rest: at step n the structure's displacement is d_n = a dt^2 n (n + 1) / 2 (step velocities a dt n, backward
+/// Euler acceleration a exactly). Returns per step the total vertical force on the tank and the fluid mass of the
+/// step's mesh (history_fluid.csv; remeshing the regular grid may keep one corner triangle more or less).
+std::pair<std::vector<double>, std::vector<double>> tankForces(double a, int steps, const std::string& tag) {
+  const Json scene = Json::parse(R"({
+    "name": "participant_tank",
+    "time": {"end": 0.01, "dt": 1e-3},
+    "fluid": {
+      "gravity": [0, -9.81],
+      "bodies": [{"shape": "rectangle", "center": [0.1, 0.05], "width": 0.2, "height": 0.1, "h": 0.025,
+                  "density": 1000, "viscosity": 1e-3}],
+      "walls": [{"name": "tank", "type": "polyline", "points": [[0, 0.1], [0, 0], [0.2, 0], [0.2, 0.1]],
+                 "interface": true}]
+    }
+  })");
+  const std::string dir = outputDir(tag);
+  std::vector<double> forces;
+  {
+    FluidParticipant participant(readFluidScene(scene), dir);
+    const std::size_t n = participant.interfaceMesh().nodeCount();
+    const double dt = 1e-3;
+    for (int step = 1; step <= steps; ++step) {
+      participant.beginStep(step - 1, (step - 1) * dt, dt);
+      const protocol::SolveResult r =
+          participant.solve(step - 1, 0, displacementInput(n, a * dt * dt * step * (step + 1) / 2));
+      EXPECT_EQ(r.status, SolveStatus::Converged) << r.message;
+      double fy = 0;
+      for (std::size_t i = 0; i < n; ++i) fy += r.outputs.at("force").values[2 * i + 1];
+      forces.push_back(fy);
+      participant.acceptStep();
+    }
+  }
+  return {forces, historyColumn(dir, "fluid_mass")};
+}
+
+}  // namespace
+
+TEST(FluidParticipant, AcceleratedTankCarriesAllOfItsWatersInertia) {
+  // The water moves with the tank as a rigid body (p = rho (g + a)(H - y) is exact on P1), so the fluid's force on
+  // the tank is -M (g + a), M the lumped mass of the whole mesh: the wall particles carry a third of every
+  // triangle touching the tank. Before their velocity at t_n was kept apart from the step velocity, their v_n was
+  // the step velocity and their share of M a was missing (-M g - M_fluid particles a).
+  const double g = 9.81;
+  for (double a : {0.0, 5.0, -3.0}) {
+    const auto [forces, masses] = tankForces(a, 5, "tank_" + std::to_string(static_cast<int>(a)));
+    ASSERT_EQ(masses.size(), forces.size());
+    for (std::size_t k = 0; k < forces.size(); ++k)
+      EXPECT_NEAR(forces[k], -masses[k] * (g + a), 1e-6 * masses[k] * g) << "a = " << a << ", step " << k + 1;
+  }
 }

@@ -52,7 +52,7 @@ void runTranslatingTank(const Vec2& vWall, const Vec2& gravity, int steps, doubl
   FluidMesh mesh;
   test::makeGrid(kNx, kNy, kH, {}, particles, mesh);
   for (std::size_t a = 0; a < particles.size(); ++a)
-    if (particles.isWall(a) || !waterAtRest) particles.v[a] = vWall;
+    if (particles.isWall(a) || !waterAtRest) particles.v[a] = particles.vStep[a] = vWall;
   PspgSettings settings;
   settings.freeSlip = true;
   settings.gravity = gravity;

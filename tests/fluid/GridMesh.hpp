@@ -23,6 +23,7 @@ inline void makeGrid(int nx, int ny, double h, GridSides sides, Particles& parti
                         (sides.right && i == nx);
       particles.x.emplace_back(i * h, j * h);
       particles.v.emplace_back(0, 0);
+      particles.vStep.emplace_back(0, 0);
       particles.p.push_back(0);
       particles.kind.push_back(wall ? NodeKind::Wall : NodeKind::Fluid);
       particles.wallId.push_back(wall ? 0 : -1);

@@ -63,6 +63,7 @@ TEST(PspgSolver, FreeFallingPatchAcceleratesWithGravityAtZeroPressure) {
   FluidMesh mesh;
   test::makeGrid(3, 3, 0.1, {false, false, false, false}, particles, mesh);
   for (auto& v : particles.v) v = Vec2(1, 2);
+  particles.vStep = particles.v;
   const std::vector<Vec2> x0 = particles.x;
   PspgSolver solver;
   PspgSettings settings;

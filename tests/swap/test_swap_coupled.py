@@ -88,22 +88,27 @@ class SwappedPiston(unittest.TestCase):
         # interface equilibrium: the structure receives the fluid's total force (nonmatching, conservative M^T)
         for got, sent in zip(load, fluid_load):
             self.assertLess(abs(got - sent), 1e-8 * abs(sent))
-        # first lowest point: velocity crossing zero upwards, closed form t = pi/omega (measured -6.0 % at h = 0.02:
-        # the free-surface layer is resolution-dependent, -3.0 % at h = 0.01); piston alone would give -55 %
+        # first lowest point: velocity crossing zero upwards, closed form t = pi/omega. Measured +0.12 % (the water's
+        # whole mass moves with the tank, the wall particles' share included since their velocity history is kept:
+        # it was -6.0 % = an effective mass of 44.4 instead of 50 kg/m before); the piston alone would give -55 %.
         i = next(j for j in range(1, len(v)) if v[j - 1] < 0 <= v[j])
         t_low = t[i - 1] - v[i - 1] * (t[i] - t[i - 1]) / (v[i] - v[i - 1])
         print(f"first lowest point at {t_low:.5f} s, closed form {math.pi / omega:.5f} s; "
               f"depth {min(x):.4e} m, closed form {2 * static:.4e} m")
-        self.assertLess(abs(t_low / (math.pi / omega) - 1), 0.08)
-        # depth of the first swing against the rigid-fluid backward Euler recursion (measured within 0.3 %)
+        self.assertLess(abs(t_low / (math.pi / omega) - 1), 0.01)
+        # the whole history against the rigid-fluid backward Euler recursion (the same integrator as the fluid's and
+        # the piston's; it damps the swing): depth of the first swing measured within 0.04 %, every step within
+        # 2.4 % of the swing's depth (it was 23 % before the wall-history fix)
         rigid = backward_euler_history(s["mass"] + fluid_mass, 0.0, s["stiffness"], -fluid_mass * g,
                                        column(folder, "history_solid.csv", "dt"))
-        self.assertLess(abs(min(x) / min(rigid) - 1), 0.03)
-        # oscillation about the static deflection -rho g H W / k: mean over the run (two periods; measured -2.8 %)
+        self.assertLess(abs(min(x) / min(rigid) - 1), 0.005)
+        deviation = max(abs(a - b) for a, b in zip(x, rigid)) / max(abs(b) for b in rigid)
+        print(f"largest deviation from the backward Euler recursion: {deviation:.4f} of its depth")
+        self.assertLess(deviation, 0.05)
+        # oscillation about the static deflection -rho g H W / k: mean over the run (two periods; measured +0.7 %)
         mean = sum(x) / len(x)
         print(f"mean displacement {mean:.4e} m, static deflection {static:.4e} m")
-        self.assertLess(abs(mean / static - 1), 0.05)
-
+        self.assertLess(abs(mean / static - 1), 0.02)
 
 if __name__ == "__main__":
     unittest.main()
