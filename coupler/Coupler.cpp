@@ -70,7 +70,8 @@ ExitCode Coupler::run() {
   try {
     std::filesystem::create_directories(m_outDir);
     m_csv.open(m_outDir + "/history_coupling.csv",
-               {"time", "dt", "step", "iterations", "residual", "omega", "retries"});
+               {"time", "dt", "step", "iterations", "residual", "omega", "retries", "interface_work",
+                "interface_work_previous_load"});
   } catch (const std::exception& e) {
     logError("--out " + m_outDir + ": cannot write the coupling history: " + e.what());
     return ExitCode::BadInput;
@@ -121,6 +122,7 @@ void Coupler::connect() {
                   : nonMatchingMapping(fluidMesh, structureMesh);
   m_structureNodes = structureMesh.nodeCount();
   m_history.displacement = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(2 * m_structureNodes));
+  m_previousForce = m_history.displacement;
   m_history.velocity = m_history.displacement;
   logInfo("coupling " + m_fluid.name() + " (" + std::to_string(fluidMesh.nodeCount()) + " interface nodes) and " +
           m_structure.name() + " (" + std::to_string(m_structureNodes) + "), " + toString(m_settings.coupling.mapping) +
@@ -224,7 +226,10 @@ Coupler::Attempt Coupler::attemptStep(std::int64_t step, double t, double dt) {
 }
 
 void Coupler::acceptStep(std::int64_t step, double dt, const Attempt& attempt, int retries) {
-  m_stats.interfaceWork += attempt.structureForce.dot(attempt.displacement - m_history.displacement);
+  const Eigen::VectorXd increment = attempt.displacement - m_history.displacement;
+  m_stats.interfaceWork += attempt.structureForce.dot(increment);
+  if (m_previousForce.size() == increment.size()) m_stats.interfaceWorkPreviousLoad += m_previousForce.dot(increment);
+  m_previousForce = attempt.structureForce;
   m_history.previousDisplacement = m_history.displacement;
   m_history.displacement = attempt.displacement;
   m_history.velocity = attempt.velocity;
@@ -236,7 +241,7 @@ void Coupler::acceptStep(std::int64_t step, double dt, const Attempt& attempt, i
   m_stats.convergedAll = m_stats.convergedAll && attempt.converged;
   const double omega = m_acceleration->omega();
   m_csv.row({m_time.time(), dt, static_cast<double>(step), static_cast<double>(attempt.iterations), attempt.residual,
-             omega, static_cast<double>(retries)});
+             omega, static_cast<double>(retries), m_stats.interfaceWork, m_stats.interfaceWorkPreviousLoad});
   const double now = wallSeconds();
   if (now - m_lastProgress >= 0.1 || m_time.finished()) {
     m_lastProgress = now;
@@ -280,7 +285,9 @@ void Coupler::finish(ExitCode code, const std::string& status, const std::string
                     {"steps", m_stats.steps},
                     {"rejected_steps", m_stats.rejectedSteps},
                     {"dt_cuts", cuts}}},
-                  {"metrics", {{"interface_work", m_stats.interfaceWork}}},
+                  {"metrics",
+                   {{"interface_work", m_stats.interfaceWork},
+                    {"interface_work_previous_load", m_stats.interfaceWorkPreviousLoad}}},
                   {"participants", m_participantSummaries}};
   try {
     writeJsonFile(m_outDir + "/summary_coupling.json", summary);

@@ -30,6 +30,9 @@ struct CouplingStatistics {
   int iterationsMax = 0;
   bool convergedAll = true;    ///< every accepted step met the convergence test
   double interfaceWork = 0.0;  ///< Σ_n f_s·(d_{n+1} − d_n), work of the fluid load on the structure (J/m)
+  /// Σ_n f_s,n·(d_{n+1} − d_n): the same increments with the previous step's load. A structure that balances the
+  /// weighted load (1 − α) f_{n+1} + α f_n (generalized-α) counts (1 − α) interfaceWork + α this (J/m).
+  double interfaceWorkPreviousLoad = 0.0;
   double iterationsMean() const { return steps ? static_cast<double>(iterationsTotal) / steps : 0.0; }
 };
 
@@ -77,6 +80,7 @@ class Coupler {
   std::optional<InterfaceMapping> m_mapping;
   std::size_t m_structureNodes = 0;
   InterfaceHistory m_history;
+  Eigen::VectorXd m_previousForce;  ///< structure interface load of the last accepted step (zero at t = 0)
   TimeStepControl m_time;
   CouplingStatistics m_stats;
   CsvWriter m_csv;

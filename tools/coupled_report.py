@@ -9,6 +9,11 @@ Usage: coupled_report.py OUT_DIR [--peak COLUMN ...] [--reference CSV] [--plot P
   with W_coupler = sum_n f_s . (d_{n+1} - d_n) (the coupler's `interface_work`) and W_solid the structure's own
   external work (`solid_external_work_final`): the work the fluid load does on the structure counted on both sides
   of the interface (it differs by the work of the structure's other loads and reactions, zero for clamped supports).
+  `interface_work_alpha_f` = (W_solid - W_coupler) / (W_prev - W_coupler) with W_prev = sum_n f_s,n . (d_{n+1} - d_n)
+  (the coupler's `interface_work_previous_load`): the weight alpha for which W_solid = (1 - alpha) W_coupler +
+  alpha W_prev, i.e. the structure balancing the load (1 - alpha) f_{n+1} + alpha f_n. solid_fem's generalized-alpha
+  does (alpha_f = rho_inf / (1 + rho_inf) = 0.444 at rho_inf = 0.8), which explains the mismatch when this metric
+  equals its alpha_f (docs/validation-coupled.md).
 - When the columns exist (with or without gravity): the energy of the coupled system per accepted step
   E_c = fluid_energy_balance - fluid_work_on_interface + solid kinetic + stored elastic + plastic dissipation,
   where fluid_energy_balance = fluid kinetic + fluid potential (relative to t = 0) + viscous dissipation + work of
@@ -113,6 +118,10 @@ def report(summary, history, peaks):
     if "interface_work" in run_metrics and "solid_external_work_final" in run_metrics:
         metrics["interface_work_mismatch"] = relative_mismatch(run_metrics["interface_work"],
                                                                run_metrics["solid_external_work_final"])
+        previous = run_metrics.get("interface_work_previous_load")
+        if previous is not None and previous != run_metrics["interface_work"]:
+            metrics["interface_work_alpha_f"] = ((run_metrics["solid_external_work_final"] - run_metrics["interface_work"])
+                                                 / (previous - run_metrics["interface_work"]))
     metrics.update(energy_metrics(history, run_metrics))
     coupling = summary.get("coupling") or {}
     for key in ("converged_all", "iterations_mean", "iterations_max"):

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <filesystem>
@@ -185,8 +187,11 @@ TEST(Coupler, FailedSolveRejectsHalvesDtRetriesAndRegrows) {
   EXPECT_DOUBLE_EQ(fluid.dts[3], 0.005);
   EXPECT_DOUBLE_EQ(fluid.dts[4], 0.01);
   const auto lines = readLines(dir + "/history_coupling.csv");
-  EXPECT_EQ(lines[0], "time,dt,step,iterations,residual,omega,retries");
-  EXPECT_EQ(lines[3].substr(lines[3].rfind(',') + 1), "1");  // step 3 accepted after one retry
+  EXPECT_EQ(lines[0], "time,dt,step,iterations,residual,omega,retries,interface_work,interface_work_previous_load");
+  std::stringstream row(lines[3]);
+  std::string cell;
+  for (int c = 0; c <= 6; ++c) std::getline(row, cell, ',');  // column 6: retries
+  EXPECT_EQ(cell, "1");  // step 3 accepted after one retry
   expectClosedForm(r.displacement, 0.1, 1e-9);
 }
 
