@@ -88,7 +88,7 @@ class SwappedPiston(unittest.TestCase):
         # interface equilibrium: the structure receives the fluid's total force (nonmatching, conservative M^T)
         for got, sent in zip(load, fluid_load):
             self.assertLess(abs(got - sent), 1e-8 * abs(sent))
-        # first lowest point: velocity crossing zero upwards, closed form t = pi/omega. Measured +0.12 % (the water's
+        # first lowest point: velocity crossing zero upwards, closed form t = pi/omega. Measured +0.13 % (the water's
         # whole mass moves with the tank, the wall particles' share included since their velocity history is kept:
         # it was -6.0 % = an effective mass of 44.4 instead of 50 kg/m before); the piston alone would give -55 %.
         i = next(j for j in range(1, len(v)) if v[j - 1] < 0 <= v[j])
@@ -97,18 +97,39 @@ class SwappedPiston(unittest.TestCase):
               f"depth {min(x):.4e} m, closed form {2 * static:.4e} m")
         self.assertLess(abs(t_low / (math.pi / omega) - 1), 0.01)
         # the whole history against the rigid-fluid backward Euler recursion (the same integrator as the fluid's and
-        # the piston's; it damps the swing): depth of the first swing measured within 0.04 %, every step within
-        # 2.4 % of the swing's depth (it was 23 % before the wall-history fix)
+        # the piston's; it damps the swing): depth of the first swing measured within 0.02 %, every step within
+        # 0.13 % of the swing's depth (it was 23 % before the wall-history fix)
         rigid = backward_euler_history(s["mass"] + fluid_mass, 0.0, s["stiffness"], -fluid_mass * g,
                                        column(folder, "history_solid.csv", "dt"))
         self.assertLess(abs(min(x) / min(rigid) - 1), 0.005)
         deviation = max(abs(a - b) for a, b in zip(x, rigid)) / max(abs(b) for b in rigid)
         print(f"largest deviation from the backward Euler recursion: {deviation:.4f} of its depth")
-        self.assertLess(deviation, 0.05)
-        # oscillation about the static deflection -rho g H W / k: mean over the run (two periods; measured +0.7 %)
+        self.assertLess(deviation, 0.01)
+        # oscillation about the static deflection -rho g H W / k: mean over the run (two periods; measured -0.3 %)
         mean = sum(x) / len(x)
         print(f"mean displacement {mean:.4e} m, static deflection {static:.4e} m")
         self.assertLess(abs(mean / static - 1), 0.02)
+        # energy of the coupled system (docs/fluid.md "Energy"): the fluid's balance (kinetic + potential + viscous
+        # dissipation + work on its walls) minus the work it passes to the tank, plus the piston's kinetic and spring
+        # energy; it starts at 0 and must follow the rigid recursion's energy 1/2 M v^2 + 1/2 k x^2 + m_f g x (backward
+        # Euler's own dissipation included) and never rise: measured within 0.94 % of the swing's energy
+        # m_f g 2 |x_static| (1.54 J/m), largest value -1.5e-3 J/m.
+        balance = column(folder, "history.csv", "fluid_energy_balance")
+        given = column(folder, "history.csv", "fluid_work_on_interface")
+        piston = [a + b for a, b in zip(column(folder, "history.csv", "solid_kinetic_energy"),
+                                        column(folder, "history.csv", "elastic_energy"))]
+        coupled = [b - w + e for b, w, e in zip(balance, given, piston)]
+        dts = column(folder, "history_solid.csv", "dt")
+        rigid_v = [rigid[0] / dts[0]] + [(rigid[j] - rigid[j - 1]) / dts[j] for j in range(1, len(rigid))]
+        mass = s["mass"] + fluid_mass
+        rigid_energy = [0.5 * mass * u * u + 0.5 * s["stiffness"] * y * y + fluid_mass * g * y
+                        for y, u in zip(rigid, rigid_v)]
+        swing = fluid_mass * g * 2 * abs(static)
+        energy_error = max(abs(a - b) for a, b in zip(coupled, rigid_energy)) / swing
+        print(f"coupled energy: largest {max(coupled):.3e} J/m, largest deviation from the recursion "
+              f"{energy_error:.4f} of {swing:.3f} J/m")
+        self.assertLess(max(coupled), 0.01 * swing)
+        self.assertLess(energy_error, 0.03)
 
 if __name__ == "__main__":
     unittest.main()
