@@ -116,8 +116,21 @@ bool PressureSplit::setup(const SparseMatrix& K, const std::vector<char>& isPres
     values[pos - pInner] += boundaryDiagonal[a];
   }
   m_cholesky.cholmod().print = 1;  // a singular Laplacian is reported through the status, not printed as a warning
+  // The symbolic analysis (AMD ordering, elimination tree) is kept while the pattern repeats (a fluid at rest, or
+  // steps whose remeshing kept the connectivity).
+  const bool samePattern =
+      m_analyzed && m_analyzedOuter.size() == static_cast<std::size_t>(np + 1) &&
+      std::equal(m_analyzedOuter.begin(), m_analyzedOuter.end(), pOuter) &&
+      m_analyzedInner.size() == static_cast<std::size_t>(m_laplacian.nonZeros()) &&
+      std::equal(m_analyzedInner.begin(), m_analyzedInner.end(), pInner);
   auto start = Clock::now();
-  m_cholesky.analyzePattern(m_laplacian);
+  if (!samePattern) {
+    m_cholesky.analyzePattern(m_laplacian);
+    m_analyzedOuter.assign(pOuter, pOuter + np + 1);
+    m_analyzedInner.assign(pInner, pInner + m_laplacian.nonZeros());
+    m_analyzed = true;
+    ++m_analyses;
+  }
   *analysisSeconds += secondsSince(start);
   start = Clock::now();
   m_cholesky.factorize(m_laplacian);
@@ -144,24 +157,31 @@ void PressureSplit::splitBlocks(const SparseMatrix& K) {
 }
 
 Eigen::VectorXd PressureSplit::apply(const Eigen::VectorXd& r) const {
+  Eigen::VectorXd y(r.size());
+  applyInto(r, y);
+  return y;
+}
+
+void PressureSplit::applyInto(const Eigen::VectorXd& r, Eigen::VectorXd& y) const {
   const Eigen::Index nv = static_cast<Eigen::Index>(m_velocity.size());
   const Eigen::Index np = static_cast<Eigen::Index>(m_pressure.size());
-  Eigen::VectorXd y(r.size());
   // 1. Momentum predictor on the lumped (diagonal) operator.
-  Eigen::VectorXd velocity(nv);
+  Eigen::VectorXd& velocity = m_workVelocity;
+  velocity.resize(nv);
   for (Eigen::Index i = 0; i < nv; ++i) velocity(i) = m_inverseDiagonal(i) * r(m_velocity[i]);
   if (np > 0) {
     // 2. Pressure Poisson: the Schur complement -(S + D A^-1 G) approximated by -P.
-    Eigen::VectorXd rp(np);
+    Eigen::VectorXd& rp = m_workPressure;
+    rp.resize(np);
     for (Eigen::Index i = 0; i < np; ++i) rp(i) = r(m_pressure[i]);
-    rp -= m_divergence * velocity;
+    rp.noalias() -= m_divergence * velocity;
     const Eigen::VectorXd pressure = -m_cholesky.solve(rp);
     // 3. Velocity correction by the pressure gradient.
-    velocity -= m_inverseDiagonal.cwiseProduct(m_gradient * pressure);
+    m_workGradient.noalias() = m_gradient * pressure;
+    velocity -= m_inverseDiagonal.cwiseProduct(m_workGradient);
     for (Eigen::Index i = 0; i < np; ++i) y(m_pressure[i]) = pressure(i);
   }
   for (Eigen::Index i = 0; i < nv; ++i) y(m_velocity[i]) = velocity(i);
-  return y;
 }
 
 int PressureSplit::solve(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen::VectorXd& u, double tolerance,
@@ -170,19 +190,21 @@ int PressureSplit::solve(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen:
   const Eigen::Index n = b.size();
   m_weight.setOnes(n);
   for (std::size_t i = 0; i < m_pressure.size(); ++i) m_weight(m_pressure[i]) = continuityScale;
+  const Eigen::VectorXd inverseWeight = m_weight.cwiseInverse();
   // BiCGSTAB (van der Vorst 1992), right-preconditioned by the split, on the row-weighted system W K u = W b.
-  const Eigen::VectorXd wb = m_weight.cwiseProduct(b);
-  const double bNorm2 = wb.squaredNorm();
-  Eigen::VectorXd r = wb - m_weight.cwiseProduct(K * u);
+  Eigen::VectorXd r = m_weight.cwiseProduct(b);
+  const double bNorm2 = r.squaredNorm();
   if (bNorm2 == 0) {
     u.setZero();
     return 0;
   }
+  Eigen::VectorXd work = K * u;
+  r -= m_weight.cwiseProduct(work);
   const double target2 = tolerance * tolerance * bNorm2;
   if (r.squaredNorm() <= target2) return 0;
   const Eigen::VectorXd r0 = r;
   Eigen::VectorXd p = Eigen::VectorXd::Zero(n), v = Eigen::VectorXd::Zero(n);
-  const Eigen::VectorXd inverseWeight = m_weight.cwiseInverse();
+  Eigen::VectorXd y(n), z(n), s(n), t(n);
   double rho = 1, alpha = 1, omega = 1;
   for (int it = 1; it <= maxIterations; ++it) {
     const double rhoNew = r0.dot(r);
@@ -190,24 +212,29 @@ int PressureSplit::solve(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen:
     const double beta = (rhoNew / rho) * (alpha / omega);
     rho = rhoNew;
     p = r + beta * (p - omega * v);
-    const Eigen::VectorXd y = apply(inverseWeight.cwiseProduct(p));
-    v = m_weight.cwiseProduct(K * y);
+    work = inverseWeight.cwiseProduct(p);
+    applyInto(work, y);
+    v.noalias() = K * y;
+    v.array() *= m_weight.array();
     const double r0v = r0.dot(v);
     if (r0v == 0) return -1;
     alpha = rho / r0v;
-    const Eigen::VectorXd s = r - alpha * v;
+    s = r - alpha * v;
     if (s.squaredNorm() <= target2) {
       u += alpha * y;
       return it;
     }
-    const Eigen::VectorXd z = apply(inverseWeight.cwiseProduct(s));
-    const Eigen::VectorXd t = m_weight.cwiseProduct(K * z);
+    work = inverseWeight.cwiseProduct(s);
+    applyInto(work, z);
+    t.noalias() = K * z;
+    t.array() *= m_weight.array();
     const double tt = t.squaredNorm();
     omega = tt > 0 ? t.dot(s) / tt : 0.0;
     u += alpha * y + omega * z;
     r = s - omega * t;
-    if (!std::isfinite(r.squaredNorm())) return -1;
-    if (r.squaredNorm() <= target2) return it;
+    const double r2 = r.squaredNorm();
+    if (!std::isfinite(r2)) return -1;
+    if (r2 <= target2) return it;
     if (omega == 0) return -1;
   }
   return -1;

@@ -71,6 +71,9 @@ class PressureSplit {
   /// One application of the split to a residual r of K: y ~ K^-1 r (predictor, Poisson, correction).
   Eigen::VectorXd apply(const Eigen::VectorXd& r) const;
 
+  /// Symbolic analyses of P so far (one per step whose pattern differs from the previous step's).
+  int analyses() const { return m_analyses; }
+
  private:
   /// Copy the values of K's off-diagonal blocks and the inverse velocity diagonal (every Picard iteration).
   void splitBlocks(const SparseMatrix& K);
@@ -88,6 +91,11 @@ class PressureSplit {
   SparseMatrix m_laplacian;     ///< P on the pressure unknowns
   Eigen::CholmodSimplicialLLT<SparseMatrix, Eigen::Lower> m_cholesky;
   bool m_hasPressure = false;
+  bool m_analyzed = false;
+  int m_analyses = 0;
+  std::vector<int> m_analyzedOuter, m_analyzedInner;  ///< pattern of the last analysis
+  mutable Eigen::VectorXd m_workVelocity, m_workPressure, m_workGradient;
+  void applyInto(const Eigen::VectorXd& r, Eigen::VectorXd& y) const;
 };
 
 }  // namespace pfsi::fluid

@@ -441,8 +441,9 @@ bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh,
     ++result.factorizations;
     start = Clock::now();
   }
-  // The linear residual only needs to be well below the Picard tolerance.
-  const double tolerance = std::max(1e-6 * settings.picardTolerance, 1e-14);
+  // The linear residual (relative to the right-hand side, whose momentum rows are ~ M v_n / dt) only needs to be
+  // well below the Picard tolerance on the relative velocity correction.
+  const double tolerance = std::max(1e-2 * settings.picardTolerance, 1e-14);
   const int its = m_split.solve(m_matrix, m_rhs, u, tolerance, kSplitMaxIterations, m_continuityScale);
   result.timings.solve += secondsSince(start);
   if (its < 0) {

@@ -21,9 +21,12 @@ Vec2 totalWallForce(const PspgStepResult& r) {
   return f;
 }
 
+/// The split with a Picard tolerance of 1e-10: its linear residual then goes to 1e-12 of the right-hand side, so that
+/// the patch tests can check exactness at 1e-9.
 PspgSettings splitSettings() {
   PspgSettings s;
   s.scheme = FluidScheme::FractionalStep;
+  s.picardTolerance = 1e-10;
   return s;
 }
 
