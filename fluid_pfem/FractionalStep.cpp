@@ -44,41 +44,37 @@ bool PressureSplit::setup(const SparseMatrix& K, const std::vector<char>& isPres
 
   // Block patterns straight from K's compressed columns: a block's columns are K's columns of one kind in increasing
   // order and, within a column, its rows are K's rows of one kind in increasing order, so each block comes out
-  // compressed and sorted by one pass over K.
+  // compressed and sorted by one pass over K, and splitBlocks() refills the values by the same pass.
   const int* outer = K.outerIndexPtr();
   const int* inner = K.innerIndexPtr();
-  const int nnz = static_cast<int>(K.nonZeros());
-  m_slotBlock.assign(nnz, 0);
-  m_slot.assign(nnz, -1);
-  std::array<int, 4> count{0, 0, 0, 0};  // vv off-diagonal (unused), vp, pv, pp
-  for (int c = 0; c < n; ++c)
-    for (int k = outer[c]; k < outer[c + 1]; ++k) {
-      const int r = inner[k];
-      const int block = (isPressure[r] ? 2 : 0) + (isPressure[c] ? 1 : 0);
-      m_slotBlock[k] = block == 0 && r == c ? 4 : block;
-      if (block != 0) ++count[block];
-    }
-  shape(m_gradient, nv, np, count[1]);
-  shape(m_divergence, np, nv, count[2]);
-  shape(m_laplacian, np, np, count[3]);
-  SparseMatrix* blocks[4] = {nullptr, &m_gradient, &m_divergence, &m_laplacian};
-  std::array<int, 4> fill{0, 0, 0, 0};
+  const char* kind = m_isPressure.data();
+  const int* local = m_local.data();
+  int counts[4] = {0, 0, 0, 0};  // vv (unused), vp, pv, pp
   for (int c = 0; c < n; ++c) {
+    const int column = kind[c] ? 1 : 0;
+    for (int k = outer[c]; k < outer[c + 1]; ++k) ++counts[(kind[inner[k]] ? 2 : 0) + column];
+  }
+  shape(m_gradient, nv, np, counts[1]);
+  shape(m_divergence, np, nv, counts[2]);
+  shape(m_laplacian, np, np, counts[3]);
+  int* blockInner[4] = {nullptr, m_gradient.innerIndexPtr(), m_divergence.innerIndexPtr(),
+                        m_laplacian.innerIndexPtr()};
+  int* blockOuter[4] = {nullptr, m_gradient.outerIndexPtr(), m_divergence.outerIndexPtr(),
+                        m_laplacian.outerIndexPtr()};
+  int fill[4] = {0, 0, 0, 0};
+  for (int c = 0; c < n; ++c) {
+    const int column = kind[c] ? 1 : 0;
     for (int k = outer[c]; k < outer[c + 1]; ++k) {
-      const int r = inner[k];
-      const int block = m_slotBlock[k];
-      if (block == 4) {
-        m_slot[k] = m_local[r];
-        continue;
-      }
-      if (block == 0) continue;
-      m_slot[k] = fill[block];
-      blocks[block]->innerIndexPtr()[fill[block]++] = m_local[r];
+      const int block = (kind[inner[k]] ? 2 : 0) + column;
+      if (block != 0) blockInner[block][fill[block]++] = local[inner[k]];
     }
     // Close the column of the blocks whose columns are of c's kind.
-    for (int block = 1; block < 4; ++block)
-      if (((block & 1) != 0) == static_cast<bool>(isPressure[c]))
-        blocks[block]->outerIndexPtr()[m_local[c] + 1] = fill[block];
+    if (column) {
+      blockOuter[1][local[c] + 1] = fill[1];
+      blockOuter[3][local[c] + 1] = fill[3];
+    } else {
+      blockOuter[2][local[c] + 1] = fill[2];
+    }
   }
 
   // Pressure Laplacian P = sum_e (dt / rho_e) A_e gradN_b . gradN_c on the pp pattern.
@@ -89,21 +85,22 @@ bool PressureSplit::setup(const SparseMatrix& K, const std::vector<char>& isPres
   const int* pInner = m_laplacian.innerIndexPtr();
   for (std::size_t e = 0; e < triangles.size(); ++e) {
     const auto& t = triangles[e];
-    int local[3];
+    int nodeLocal[3];
     bool any = false;
     for (int a = 0; a < 3; ++a) {
       const int g = nodePressure[t[a]];
-      local[a] = g >= 0 ? m_local[g] : -1;
+      nodeLocal[a] = g >= 0 ? m_local[g] : -1;
       any = any || g >= 0;
     }
     if (!any) continue;
     const TriangleGeometry geo = triangleGeometry(x[t[0]], x[t[1]], x[t[2]]);
     const double factor = dt / elementDensity[e] * geo.area;
     for (int b = 0; b < 3; ++b) {
-      if (local[b] < 0) continue;
+      if (nodeLocal[b] < 0) continue;
       for (int c = 0; c < 3; ++c) {
-        if (local[c] < 0) continue;
-        const int* pos = std::lower_bound(pInner + pOuter[local[c]], pInner + pOuter[local[c] + 1], local[b]);
+        if (nodeLocal[c] < 0) continue;
+        const int* column = pInner + pOuter[nodeLocal[c]];
+        const int* pos = std::lower_bound(column, pInner + pOuter[nodeLocal[c] + 1], nodeLocal[b]);
         values[pos - pInner] += factor * geo.gradN.row(b).dot(geo.gradN.row(c));
       }
     }
@@ -138,22 +135,30 @@ bool PressureSplit::setup(const SparseMatrix& K, const std::vector<char>& isPres
   return m_cholesky.info() == Eigen::Success;
 }
 
-void PressureSplit::splitBlocks(const SparseMatrix& K) {
+void PressureSplit::splitBlocks(const SparseMatrix& K, const Eigen::VectorXd& predictorDiagonal) {
+  // The same pass over K as setup()'s: each block's values come in the order of its compressed storage.
+  const int n = static_cast<int>(K.cols());
+  const int* outer = K.outerIndexPtr();
+  const int* inner = K.innerIndexPtr();
   const double* values = K.valuePtr();
-  const int nnz = static_cast<int>(K.nonZeros());
-  m_inverseDiagonal.setZero(static_cast<Eigen::Index>(m_velocity.size()));
+  const char* kind = m_isPressure.data();
   double* gradient = m_gradient.valuePtr();
   double* divergence = m_divergence.valuePtr();
-  for (int k = 0; k < nnz; ++k) {
-    switch (m_slotBlock[k]) {
-      case 1: gradient[m_slot[k]] = values[k]; break;
-      case 2: divergence[m_slot[k]] = values[k]; break;
-      case 4: m_inverseDiagonal(m_slot[k]) = values[k]; break;
-      default: break;
+  for (int c = 0; c < n; ++c) {
+    if (kind[c]) {
+      for (int k = outer[c]; k < outer[c + 1]; ++k)
+        if (!kind[inner[k]]) *gradient++ = values[k];
+    } else {
+      for (int k = outer[c]; k < outer[c + 1]; ++k)
+        if (kind[inner[k]]) *divergence++ = values[k];
     }
   }
-  for (Eigen::Index i = 0; i < m_inverseDiagonal.size(); ++i)
-    m_inverseDiagonal(i) = m_inverseDiagonal(i) != 0 ? 1 / m_inverseDiagonal(i) : 0.0;
+  const Eigen::Index nv = static_cast<Eigen::Index>(m_velocity.size());
+  m_inverseDiagonal.resize(nv);
+  for (Eigen::Index i = 0; i < nv; ++i) {
+    const double d = predictorDiagonal(m_velocity[i]);
+    m_inverseDiagonal(i) = d != 0 ? 1 / d : 0.0;
+  }
 }
 
 Eigen::VectorXd PressureSplit::apply(const Eigen::VectorXd& r) const {
@@ -184,9 +189,9 @@ void PressureSplit::applyInto(const Eigen::VectorXd& r, Eigen::VectorXd& y) cons
   for (Eigen::Index i = 0; i < nv; ++i) y(m_velocity[i]) = velocity(i);
 }
 
-int PressureSplit::solve(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen::VectorXd& u, double tolerance,
-                         int maxIterations, double continuityScale) {
-  splitBlocks(K);
+int PressureSplit::solve(const SparseMatrix& K, const Eigen::VectorXd& b, const Eigen::VectorXd& predictorDiagonal,
+                         Eigen::VectorXd& u, double tolerance, int maxIterations, double continuityScale) {
+  splitBlocks(K, predictorDiagonal);
   const Eigen::Index n = b.size();
   m_weight.setOnes(n);
   for (std::size_t i = 0; i < m_pressure.size(); ++i) m_weight(m_pressure[i]) = continuityScale;

@@ -6,7 +6,7 @@
 //     [ -D  -S ] [p] = [f_p]        D = G^T + tau C/dt, S = (tau/rho) L (PSPG).
 // The split replaces its LU by the Chorin-Temam projection of Lagrangian PFEM (Idelsohn-Onate): from a
 // residual r = b - K u of the current iterate
-//     1. momentum predictor   A_d dv* = r_v                          (A_d = diag A: lumped inertia + viscous diagonal)
+//     1. momentum predictor   A_d dv* = r_v                          (A_d = M/dt: the lumped inertia)
 //     2. pressure Poisson      (dt/rho) L dp = -(r_p + D dv*)          (SPD, one unknown per non-free-surface node:
 //                                                                     p = p_ext strongly at free-surface nodes; CHOLMOD)
 //     3. velocity correction  dv = dv* + A_d^-1 G dp
@@ -59,11 +59,11 @@ class PressureSplit {
              const std::vector<double>& boundaryDiagonal = {});
 
   /// Solve K u = b (K with setup()'s pattern, new values) by BiCGSTAB preconditioned by the split, from the initial
-  /// guess in u, until |b - K u| <= tolerance |b| with the continuity rows weighted by `continuityScale` (makes a
+  /// guess in u, with the predictor's diagonal A_d (per unknown; read at the velocity unknowns: the lumped mass / dt), until |b - K u| <= tolerance |b| with the continuity rows weighted by `continuityScale` (makes a
   /// velocity error count alike in the momentum and continuity rows). Returns the BiCGSTAB iterations, or -1 on a
   /// breakdown / not converged in maxIterations.
-  int solve(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen::VectorXd& u, double tolerance, int maxIterations,
-            double continuityScale);
+  int solve(const SparseMatrix& K, const Eigen::VectorXd& b, const Eigen::VectorXd& predictorDiagonal,
+            Eigen::VectorXd& u, double tolerance, int maxIterations, double continuityScale);
 
   /// The pressure Laplacian P of the last setup() (rows/columns: the pressure unknowns in increasing global order).
   const SparseMatrix& laplacian() const { return m_laplacian; }
@@ -75,8 +75,8 @@ class PressureSplit {
   int analyses() const { return m_analyses; }
 
  private:
-  /// Copy the values of K's off-diagonal blocks and the inverse velocity diagonal (every Picard iteration).
-  void splitBlocks(const SparseMatrix& K);
+  /// Copy the values of K's off-diagonal blocks and the inverse predictor diagonal (every Picard iteration).
+  void splitBlocks(const SparseMatrix& K, const Eigen::VectorXd& predictorDiagonal);
 
   std::vector<int> m_velocity;  ///< global index of each velocity unknown
   std::vector<int> m_pressure;  ///< global index of each pressure unknown
@@ -84,9 +84,7 @@ class PressureSplit {
   std::vector<char> m_isPressure;
   SparseMatrix m_gradient;      ///< K_vp block (= -G), velocity rows x pressure columns
   SparseMatrix m_divergence;    ///< K_pv block (= -D), pressure rows x velocity columns
-  std::vector<int> m_slotBlock; ///< per nonzero of K: 0 vv off-diagonal, 1 vp, 2 pv, 3 pp, 4 vv diagonal
-  std::vector<int> m_slot;      ///< per nonzero of K: position in its block's value array (4: velocity index)
-  Eigen::VectorXd m_inverseDiagonal;  ///< 1 / A_ii per velocity unknown
+  Eigen::VectorXd m_inverseDiagonal;  ///< 1 / A_d per velocity unknown
   Eigen::VectorXd m_weight;     ///< per unknown: 1 for momentum rows, continuityScale for continuity rows
   SparseMatrix m_laplacian;     ///< P on the pressure unknowns
   Eigen::CholmodSimplicialLLT<SparseMatrix, Eigen::Lower> m_cholesky;

@@ -432,8 +432,13 @@ bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh,
         if (lumpedArea[a] > 0)
           boundaryDiagonal[a] = dt * normalLength[a].squaredNorm() / lumpedDensity[a];  // (dt/rho) |nL|^2 / A_b
     }
-    if (!m_split.setup(m_matrix, m_isPressure, x, mesh.triangles, density, nodePressure, dt,
-                       &result.timings.analysis, &result.timings.factorization, boundaryDiagonal)) {
+    const double timedBefore = result.timings.analysis + result.timings.factorization;
+    const bool ready = m_split.setup(m_matrix, m_isPressure, x, mesh.triangles, density, nodePressure, dt,
+                                     &result.timings.analysis, &result.timings.factorization, boundaryDiagonal);
+    // The split's pattern work (block patterns, the Laplacian's values) counts as assembly.
+    result.timings.assembly +=
+        secondsSince(start) - (result.timings.analysis + result.timings.factorization - timedBefore);
+    if (!ready) {
       result.status = SolveStatus::LinearSolveFailed;
       result.message = "CHOLMOD could not factorize the pressure Laplacian (a fluid region without a free surface?)";
       return false;
@@ -444,7 +449,18 @@ bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh,
   // The linear residual (relative to the right-hand side, whose momentum rows are ~ M v_n / dt) only needs to be
   // well below the Picard tolerance on the relative velocity correction.
   const double tolerance = std::max(1e-2 * settings.picardTolerance, 1e-14);
-  const int its = m_split.solve(m_matrix, m_rhs, u, tolerance, kSplitMaxIterations, m_continuityScale);
+  // Predictor operator: the lumped mass rho A / 3 / dt on this iterate's configuration (the viscous part is left to
+  // the iteration): a rigid motion, whose viscous term vanishes, is then exact in one application.
+  m_predictorDiagonal.setZero(m_unknowns);
+  for (const auto& t : mesh.triangles) {
+    const double area = triangleGeometry(x[t[0]], x[t[1]], x[t[2]]).area;
+    const double m = elementProperties(particles, t, bodies).density * area / 3 / dt;
+    for (int a : t)
+      for (int j = 0; j < 2; ++j)
+        if (m_dofs[a].velocity[j] >= 0) m_predictorDiagonal(m_dofs[a].velocity[j]) += m;
+  }
+  const int its =
+      m_split.solve(m_matrix, m_rhs, m_predictorDiagonal, u, tolerance, kSplitMaxIterations, m_continuityScale);
   result.timings.solve += secondsSince(start);
   if (its < 0) {
     result.status = SolveStatus::LinearSolveFailed;

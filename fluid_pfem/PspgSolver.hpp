@@ -144,6 +144,7 @@ class PspgSolver {
   Eigen::UmfPackLU<Eigen::SparseMatrix<double>> m_lu;
   std::vector<char> m_isPressure;  ///< per unknown: a pressure (else a velocity component)
   PressureSplit m_split;
+  Eigen::VectorXd m_predictorDiagonal;  ///< split: lumped mass / dt per velocity unknown
   double m_continuityScale = 1;  ///< weight of the continuity rows in the split's residual: rho h / dt
 };
 
