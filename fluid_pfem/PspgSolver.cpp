@@ -446,9 +446,9 @@ bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh,
     ++result.factorizations;
     start = Clock::now();
   }
-  // The linear residual (relative to the right-hand side, whose momentum rows are ~ M v_n / dt) only needs to be
-  // well below the Picard tolerance on the relative velocity correction.
-  const double tolerance = std::max(1e-2 * settings.picardTolerance, 1e-14);
+  // The linear residual relative to the right-hand side (momentum rows ~ M v_n / dt): 1e-6 of the Picard tolerance,
+  // so that exact discrete solutions (free fall, hydrostatics) stay exact to ~1e-12 as with the LU.
+  const double tolerance = std::max(1e-6 * settings.picardTolerance, 1e-14);
   // Predictor operator: the lumped mass rho A / 3 / dt on this iterate's configuration (the viscous part is left to
   // the iteration): a rigid motion, whose viscous term vanishes, is then exact in one application.
   m_predictorDiagonal.setZero(m_unknowns);
