@@ -43,6 +43,7 @@ TEST(FluidScene, DefaultsFollowTheDocs) {
   EXPECT_DOUBLE_EQ(s.solver.picardTolerance, 1e-6);
   EXPECT_FALSE(s.solver.freeSlip);
   EXPECT_FALSE(s.solver.midpointGeometry);
+  EXPECT_EQ(s.solver.scheme, FluidScheme::FractionalStep);
   EXPECT_EQ(s.solver.surfacePressureMode, SurfacePressureMode::Weak);
   EXPECT_DOUBLE_EQ(s.solver.surfacePenalty, 0);
   EXPECT_DOUBLE_EQ(s.solver.volumeCorrection, 0);
@@ -61,6 +62,11 @@ TEST(FluidScene, BadValuesNameTheirField) {
   scene = minimalScene();
   scene["fluid"]["wall_slip"] = "sticky";
   EXPECT_EQ(fieldOfError(scene), "fluid.wall_slip");
+  scene = minimalScene();
+  scene["fluid"]["scheme"] = "lu";
+  EXPECT_EQ(fieldOfError(scene), "fluid.scheme");
+  scene["fluid"]["scheme"] = "monolithic";
+  EXPECT_EQ(readFluidScene(scene).solver.scheme, FluidScheme::Monolithic);
   scene = minimalScene();
   scene["time"]["dt"] = 0;
   EXPECT_EQ(fieldOfError(scene), "time.dt");
