@@ -65,6 +65,17 @@ CouplingParticipant& Coupler::call(CouplingParticipant& p) {
 
 CouplingParticipant& Coupler::other(const CouplingParticipant& p) { return &p == &m_fluid ? m_structure : m_fluid; }
 
+template <class Request>
+decltype(auto) Coupler::timed(CouplingParticipant& p, Request&& request) {
+  struct Stopwatch {
+    double start;
+    double& wait;
+    ~Stopwatch() { wait += wallSeconds() - start; }
+  } stopwatch{wallSeconds(), &p == &m_fluid ? m_timings.waitFluid : m_timings.waitStructure};
+  ++(&p == &m_fluid ? m_timings.fluidRequests : m_timings.structureRequests);
+  return request(call(p));
+}
+
 ExitCode Coupler::run() {
   m_startWall = wallSeconds();
   try {
@@ -117,9 +128,19 @@ void Coupler::connect() {
   const protocol::InterfaceMesh structureMesh = call(m_structure).handshake();
   validateInterfaceMesh(fluidMesh, m_fluid.name() + " interface mesh");
   validateInterfaceMesh(structureMesh, m_structure.name() + " interface mesh");
-  m_mapping = m_settings.coupling.mapping == MappingKind::Matching
-                  ? matchingMapping(fluidMesh, structureMesh, m_settings.coupling.matchingTolerance)
-                  : nonMatchingMapping(fluidMesh, structureMesh);
+  const double mappingStart = wallSeconds();
+  switch (m_settings.coupling.mapping) {
+    case MappingKind::Matching:
+      m_mapping = matchingMapping(fluidMesh, structureMesh, m_settings.coupling.matchingTolerance);
+      break;
+    case MappingKind::NonMatching:
+      m_mapping = nonMatchingMapping(fluidMesh, structureMesh);
+      break;
+    case MappingKind::Mortar:
+      m_mapping = mortarMapping(fluidMesh, structureMesh);
+      break;
+  }
+  m_timings.mappingSetup = wallSeconds() - mappingStart;
   m_structureNodes = structureMesh.nodeCount();
   m_history.displacement = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(2 * m_structureNodes));
   m_previousForce = m_history.displacement;
@@ -130,6 +151,12 @@ void Coupler::connect() {
 }
 
 std::string Coupler::runSteps() {
+  const double loopStart = wallSeconds();
+  struct LoopTimer {
+    double start;
+    double& loop;
+    ~LoopTimer() { loop = wallSeconds() - start; }
+  } loopTimer{loopStart, m_timings.loop};
   std::int64_t step = 0;
   outputBoth(step, m_time.time());
   int retries = 0;
@@ -138,8 +165,8 @@ std::string Coupler::runSteps() {
     const double dt = m_time.nextDt();
     const Attempt attempt = attemptStep(step + 1, t, dt);
     if (attempt.success) {
-      call(m_fluid).accept(step + 1);
-      call(m_structure).accept(step + 1);
+      timed(m_fluid, [&](CouplingParticipant& p) { p.accept(step + 1); });
+      timed(m_structure, [&](CouplingParticipant& p) { p.accept(step + 1); });
       m_acceleration->acceptStep();
       ++step;
       acceptStep(step, dt, attempt, retries);
@@ -147,8 +174,8 @@ std::string Coupler::runSteps() {
       if (m_time.outputDue()) outputBoth(step, m_time.time());
       continue;
     }
-    call(m_fluid).reject(step + 1);
-    call(m_structure).reject(step + 1);
+    timed(m_fluid, [&](CouplingParticipant& p) { p.reject(step + 1); });
+    timed(m_structure, [&](CouplingParticipant& p) { p.reject(step + 1); });
     m_acceleration->rejectStep();
     ++m_stats.rejectedSteps;
     ++retries;
@@ -165,8 +192,8 @@ std::string Coupler::runSteps() {
 
 Coupler::Attempt Coupler::attemptStep(std::int64_t step, double t, double dt) {
   const CouplingSettings& c = m_settings.coupling;
-  call(m_fluid).beginStep(step, t, dt);
-  call(m_structure).beginStep(step, t, dt);
+  timed(m_fluid, [&](CouplingParticipant& p) { p.beginStep(step, t, dt); });
+  timed(m_structure, [&](CouplingParticipant& p) { p.beginStep(step, t, dt); });
   m_acceleration->beginStep();
   Attempt out;
   Eigen::VectorXd d = predictDisplacement(c.predictor, m_history, dt);
@@ -176,7 +203,8 @@ Coupler::Attempt Coupler::attemptStep(std::int64_t step, double t, double dt) {
     velocity.noalias() = (d - m_history.displacement) / dt;
     fluidInputs["displacement"] = {2, m_mapping->toFluid(d.data())};
     fluidInputs["velocity"] = {2, m_mapping->toFluid(velocity.data())};
-    const protocol::SolveResult fluidResult = call(m_fluid).solve(step, k, fluidInputs);
+    const protocol::SolveResult fluidResult =
+        timed(m_fluid, [&](CouplingParticipant& p) { return p.solve(step, k, fluidInputs); });
     if (fluidResult.status != SolveStatus::Converged) {
       out.failedProcess = m_fluid.name();
       out.failureCode = participantFailureCode(fluidResult.status, "picard_not_converged");
@@ -187,7 +215,8 @@ Coupler::Attempt Coupler::attemptStep(std::int64_t step, double t, double dt) {
     const protocol::Field& force = requireField(fluidResult, "force", m_mapping->fluidNodes(), m_fluid.name());
     protocol::FieldMap structureInputs;
     structureInputs["force"] = {2, m_mapping->toStructure(force.values)};
-    const protocol::SolveResult structureResult = call(m_structure).solve(step, k, structureInputs);
+    const protocol::SolveResult structureResult =
+        timed(m_structure, [&](CouplingParticipant& p) { return p.solve(step, k, structureInputs); });
     if (structureResult.status != SolveStatus::Converged) {
       out.failedProcess = m_structure.name();
       out.failureCode = participantFailureCode(structureResult.status, "newton_not_converged");
@@ -256,8 +285,8 @@ void Coupler::acceptStep(std::int64_t step, double dt, const Attempt& attempt, i
 }
 
 void Coupler::outputBoth(std::int64_t step, double t) {
-  call(m_fluid).output(step, t);
-  call(m_structure).output(step, t);
+  timed(m_fluid, [&](CouplingParticipant& p) { p.output(step, t); });
+  timed(m_structure, [&](CouplingParticipant& p) { p.output(step, t); });
 }
 
 void Coupler::finish(ExitCode code, const std::string& status, const std::string& message, CouplingParticipant* skip) {
@@ -288,6 +317,14 @@ void Coupler::finish(ExitCode code, const std::string& status, const std::string
                   {"metrics",
                    {{"interface_work", m_stats.interfaceWork},
                     {"interface_work_previous_load", m_stats.interfaceWorkPreviousLoad}}},
+                  {"timings",
+                   {{"mapping_setup_s", m_timings.mappingSetup},
+                    {"loop_s", m_timings.loop},
+                    {"wait_fluid_s", m_timings.waitFluid},
+                    {"wait_structure_s", m_timings.waitStructure},
+                    {"coupler_work_s", m_timings.couplerWork()},
+                    {"fluid_requests", m_timings.fluidRequests},
+                    {"structure_requests", m_timings.structureRequests}}},
                   {"participants", m_participantSummaries}};
   try {
     writeJsonFile(m_outDir + "/summary_coupling.json", summary);

@@ -36,6 +36,17 @@ struct CouplingStatistics {
   double iterationsMean() const { return steps ? static_cast<double>(iterationsTotal) / steps : 0.0; }
 };
 
+/// Wall-clock split of the coupler's time loop (summary_coupling.json "timings"), s. A wait is the time from a
+/// request to a participant until its reply: the participant's work plus the communication.
+struct CouplerTimings {
+  double mappingSetup = 0.0;   ///< building the interface mapping after the handshake
+  double loop = 0.0;           ///< the time loop (runSteps), first OUTPUT to the last accepted step
+  double waitFluid = 0.0;      ///< blocked on the fluid participant inside the loop
+  double waitStructure = 0.0;  ///< blocked on the structure participant inside the loop
+  long fluidRequests = 0, structureRequests = 0;
+  double couplerWork() const { return loop - waitFluid - waitStructure; }  ///< mapping, acceleration, control, I/O
+};
+
 class Coupler {
  public:
   /// `outDir` receives history_coupling.csv and summary_coupling.json.
@@ -69,6 +80,9 @@ class Coupler {
   /// Set who is being called, so that a lost participant can be told apart from the other.
   CouplingParticipant& call(CouplingParticipant& p);
   CouplingParticipant& other(const CouplingParticipant& p);
+  /// Runs `request` (a call to participant p) and adds its wall time to p's wait.
+  template <class Request>
+  decltype(auto) timed(CouplingParticipant& p, Request&& request);
   void finish(ExitCode code, const std::string& status, const std::string& message, CouplingParticipant* skip);
 
   CouplerSettings m_settings;
@@ -83,6 +97,7 @@ class Coupler {
   Eigen::VectorXd m_previousForce;  ///< structure interface load of the last accepted step (zero at t = 0)
   TimeStepControl m_time;
   CouplingStatistics m_stats;
+  CouplerTimings m_timings;
   CsvWriter m_csv;
   double m_lastProgress = -1.0;
   double m_startWall = 0.0;

@@ -38,6 +38,8 @@ const char* toString(MappingKind m) {
       return "matching";
     case MappingKind::NonMatching:
       return "nonmatching";
+    case MappingKind::Mortar:
+      return "mortar";
   }
   return "unknown";
 }
@@ -82,8 +84,10 @@ CouplingSettings readCoupling(const JsonView& c) {
                                         : PredictorKind::Velocity;
   s.iqnReuse = c.integer("iqn_reuse", s.iqnReuse, Range::closed(0, 100));
   s.iqnFilter = c.number("iqn_filter", s.iqnFilter, Range::open(0.0, 1.0));
-  s.mapping = c.choice("mapping", "matching", {"matching", "nonmatching"}) == "matching" ? MappingKind::Matching
-                                                                                         : MappingKind::NonMatching;
+  const std::string mapping = c.choice("mapping", "matching", {"matching", "nonmatching", "mortar"});
+  s.mapping = mapping == "matching"      ? MappingKind::Matching
+              : mapping == "nonmatching" ? MappingKind::NonMatching
+                                         : MappingKind::Mortar;
   s.matchingTolerance = c.number("matching_tolerance", s.matchingTolerance, Range::positive());
   s.dtGrowth = c.number("dt_growth", s.dtGrowth, Range::closed(1.0, 10.0));
   return s;

@@ -9,7 +9,7 @@ namespace pfsi::coupler {
 
 enum class Algorithm { Explicit, Constant, Aitken, IqnIls };
 enum class PredictorKind { Constant, Linear, Velocity };
-enum class MappingKind { Matching, NonMatching };
+enum class MappingKind { Matching, NonMatching, Mortar };
 
 const char* toString(Algorithm a);
 const char* toString(PredictorKind p);

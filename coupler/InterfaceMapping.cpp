@@ -93,34 +93,116 @@ InterfaceMapping matchingMapping(const protocol::InterfaceMesh& fluid, const pro
   return InterfaceMapping(fluid.nodeCount(), structure.nodeCount(), std::move(weights));
 }
 
-InterfaceMapping nonMatchingMapping(const protocol::InterfaceMesh& fluid, const protocol::InterfaceMesh& structure) {
-  PFSI_CHECK(!structure.segments.empty(), "coupling.mapping",
-             "\"nonmatching\" needs the structure interface segments, but the structure sent none");
+namespace {
+
+/// The closest point of a structure polyline to (px, py): the segment's two nodes and the clamped parameter.
+struct Projection {
+  std::size_t a = 0, b = 0;
+  double xi = 0.0;
+};
+
+Projection projectOntoStructure(const protocol::InterfaceMesh& structure, double px, double py) {
   const auto& sc = structure.coordinates;
+  double bestDistance = std::numeric_limits<double>::infinity();
+  Projection best;
+  for (std::size_t s = 0; s + 1 < structure.segments.size(); s += 2) {
+    const auto a = static_cast<std::size_t>(structure.segments[s]);
+    const auto b = static_cast<std::size_t>(structure.segments[s + 1]);
+    const double ex = sc[2 * b] - sc[2 * a], ey = sc[2 * b + 1] - sc[2 * a + 1];
+    const double length2 = ex * ex + ey * ey;
+    const double xi =
+        length2 > 0.0 ? std::clamp(((px - sc[2 * a]) * ex + (py - sc[2 * a + 1]) * ey) / length2, 0.0, 1.0) : 0.0;
+    const double qx = sc[2 * a] + xi * ex - px, qy = sc[2 * a + 1] + xi * ey - py;
+    const double distance = qx * qx + qy * qy;
+    if (distance < bestDistance) {
+      bestDistance = distance;
+      best = {a, b, xi};
+    }
+  }
+  return best;
+}
+
+void checkStructureSegments(const protocol::InterfaceMesh& structure, const char* kind) {
+  PFSI_CHECK(!structure.segments.empty(), "coupling.mapping",
+             std::string("\"") + kind + "\" needs the structure interface segments, but the structure sent none");
+}
+
+}  // namespace
+
+InterfaceMapping nonMatchingMapping(const protocol::InterfaceMesh& fluid, const protocol::InterfaceMesh& structure) {
+  checkStructureSegments(structure, "nonmatching");
   std::vector<InterfaceMapping::Weight> weights;
   weights.reserve(2 * fluid.nodeCount());
   for (std::size_t i = 0; i < fluid.nodeCount(); ++i) {
-    const double px = fluid.coordinates[2 * i], py = fluid.coordinates[2 * i + 1];
-    double bestDistance = std::numeric_limits<double>::infinity(), bestXi = 0.0;
-    std::size_t bestA = 0, bestB = 0;
-    for (std::size_t s = 0; s + 1 < structure.segments.size(); s += 2) {
-      const auto a = static_cast<std::size_t>(structure.segments[s]);
-      const auto b = static_cast<std::size_t>(structure.segments[s + 1]);
-      const double ex = sc[2 * b] - sc[2 * a], ey = sc[2 * b + 1] - sc[2 * a + 1];
-      const double length2 = ex * ex + ey * ey;
-      const double xi =
-          length2 > 0.0 ? std::clamp(((px - sc[2 * a]) * ex + (py - sc[2 * a + 1]) * ey) / length2, 0.0, 1.0) : 0.0;
-      const double qx = sc[2 * a] + xi * ex - px, qy = sc[2 * a + 1] + xi * ey - py;
-      const double distance = qx * qx + qy * qy;
-      if (distance < bestDistance) {
-        bestDistance = distance;
-        bestXi = xi;
-        bestA = a;
-        bestB = b;
-      }
+    const Projection p = projectOntoStructure(structure, fluid.coordinates[2 * i], fluid.coordinates[2 * i + 1]);
+    if (p.xi < 1.0) weights.push_back({i, p.a, 1.0 - p.xi});
+    if (p.xi > 0.0) weights.push_back({i, p.b, p.xi});
+  }
+  return InterfaceMapping(fluid.nodeCount(), structure.nodeCount(), std::move(weights));
+}
+
+InterfaceMapping mortarMapping(const protocol::InterfaceMesh& fluid, const protocol::InterfaceMesh& structure) {
+  checkStructureSegments(structure, "mortar");
+  const auto& fc = fluid.coordinates;
+  const auto& sc = structure.coordinates;
+  // Quadrature sub-intervals no longer than half the shortest structure segment (2 Gauss points each).
+  double shortest = std::numeric_limits<double>::infinity();
+  for (std::size_t s = 0; s + 1 < structure.segments.size(); s += 2) {
+    const auto a = static_cast<std::size_t>(structure.segments[s]);
+    const auto b = static_cast<std::size_t>(structure.segments[s + 1]);
+    const double length = std::hypot(sc[2 * b] - sc[2 * a], sc[2 * b + 1] - sc[2 * a + 1]);
+    if (length > 0.0) shortest = std::min(shortest, length);
+  }
+  const std::size_t nf = fluid.nodeCount();
+  std::vector<std::unordered_map<std::size_t, double>> rows(nf);
+  std::vector<double> tributary(nf, 0.0);
+  constexpr double kGauss = 0.21132486540518711775;  // (1 - 1/sqrt(3)) / 2 on [0, 1]
+  for (std::size_t s = 0; s + 1 < fluid.segments.size(); s += 2) {
+    const auto a = static_cast<std::size_t>(fluid.segments[s]);
+    const auto b = static_cast<std::size_t>(fluid.segments[s + 1]);
+    const double ex = fc[2 * b] - fc[2 * a], ey = fc[2 * b + 1] - fc[2 * a + 1];
+    const double length = std::hypot(ex, ey);
+    if (!(length > 0.0)) continue;
+    // Break points: the projections of the structure nodes onto the segment (the kinks of N^s along it), then
+    // pieces no longer than half the shortest structure segment; 2 Gauss points per piece (exact on collinear
+    // polylines, where the integrand is quadratic between kinks).
+    std::vector<double> breaks{0.0, 1.0};
+    for (std::size_t j = 0; j < structure.nodeCount(); ++j) {
+      const double t = ((sc[2 * j] - fc[2 * a]) * ex + (sc[2 * j + 1] - fc[2 * a + 1]) * ey) / (length * length);
+      if (t > 0.0 && t < 1.0) breaks.push_back(t);
     }
-    if (bestXi < 1.0) weights.push_back({i, bestA, 1.0 - bestXi});
-    if (bestXi > 0.0) weights.push_back({i, bestB, bestXi});
+    std::sort(breaks.begin(), breaks.end());
+    for (std::size_t k = 0; k + 1 < breaks.size(); ++k) {
+      const double span = breaks[k + 1] - breaks[k];
+      if (!(span > 1e-12)) continue;
+      const double pieces =
+          std::isfinite(shortest) ? std::clamp(std::ceil(2.0 * span * length / shortest), 1.0, 1000.0) : 1.0;
+      const auto n = static_cast<int>(pieces);
+      const double w = 0.5 * span * length / n;  // weight of each of the two Gauss points of a piece
+      for (int m = 0; m < n; ++m)
+        for (double g : {kGauss, 1.0 - kGauss}) {
+          const double t = breaks[k] + span * (m + g) / n;  // N_b(t) = t, N_a = 1 - t on the fluid segment
+          const Projection p = projectOntoStructure(structure, fc[2 * a] + t * ex, fc[2 * a + 1] + t * ey);
+          for (const auto& [node, shape] : {std::pair{a, 1.0 - t}, std::pair{b, t}}) {
+            tributary[node] += w * shape;
+            if (p.xi < 1.0) rows[node][p.a] += w * shape * (1.0 - p.xi);
+            if (p.xi > 0.0) rows[node][p.b] += w * shape * p.xi;
+          }
+        }
+    }
+  }
+  std::vector<InterfaceMapping::Weight> weights;
+  for (std::size_t i = 0; i < nf; ++i) {
+    if (tributary[i] > 0.0) {
+      std::vector<std::pair<std::size_t, double>> row(rows[i].begin(), rows[i].end());
+      std::sort(row.begin(), row.end());
+      for (const auto& [j, value] : row) weights.push_back({i, j, value / tributary[i]});
+      continue;
+    }
+    // A fluid node on no fluid segment: point projection as in "nonmatching".
+    const Projection p = projectOntoStructure(structure, fc[2 * i], fc[2 * i + 1]);
+    if (p.xi < 1.0) weights.push_back({i, p.a, 1.0 - p.xi});
+    if (p.xi > 0.0) weights.push_back({i, p.b, p.xi});
   }
   return InterfaceMapping(fluid.nodeCount(), structure.nodeCount(), std::move(weights));
 }

@@ -51,4 +51,14 @@ InterfaceMapping matchingMapping(const protocol::InterfaceMesh& fluid, const pro
 /// The structure mesh needs at least one segment.
 InterfaceMapping nonMatchingMapping(const protocol::InterfaceMesh& fluid, const protocol::InterfaceMesh& structure);
 
+/// Non-matching 2D polylines, averaged over each fluid node's share of the fluid wall (a mortar-type pair):
+/// W_ij = ∫ N_i^f N_j^s ds / ∫ N_i^f ds over the fluid polyline, with N^f the fluid's hat functions on its
+/// `segments` and N^s the structure's, evaluated at the closest-point projection (2-point Gauss on pieces no
+/// longer than half the shortest structure segment). d_f = W d_s and f_s = Wᵀ f_f: rows of W sum to 1 (rigid
+/// motions exact), total force and virtual work are preserved as with "nonmatching", but a fluid node's force is
+/// spread over the structure nodes under its share of the wall instead of landing on one or two of them (a
+/// structure finer than the fluid gets a smooth load, not point loads). A fluid node on no fluid segment is
+/// projected as in "nonmatching".
+InterfaceMapping mortarMapping(const protocol::InterfaceMesh& fluid, const protocol::InterfaceMesh& structure);
+
 }  // namespace pfsi::coupler

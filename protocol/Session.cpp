@@ -1,5 +1,7 @@
 #include "protocol/Session.hpp"
 
+#include <chrono>
+
 #include "common/Log.hpp"
 
 namespace pfsi::protocol {
@@ -56,11 +58,22 @@ std::optional<Message> ParticipantSession::handle(const Message& request) {
   if (m_state == State::AwaitHello)
     return error(errc::kOutOfOrder, name + " before the handshake (send HELLO first)", request.seq);
   if (m_state == State::Finished) return error(errc::kOutOfOrder, name + " after the session ended", request.seq);
+  struct Stopwatch {
+    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+    double* total;
+    ~Stopwatch() {
+      if (total) *total += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
+  } stopwatch{std::chrono::steady_clock::now(),
+              request.type == MessageType::Solve    ? &m_solveSeconds
+              : request.type == MessageType::Output ? &m_outputSeconds
+                                                    : &m_stepSeconds};
   try {
     switch (request.type) {
       case MessageType::BeginStep:
         return onBeginStep(request);
       case MessageType::Solve:
+        ++m_solveRequests;
         return onSolve(request);
       case MessageType::Accept:
       case MessageType::Reject:
@@ -213,6 +226,10 @@ Message ParticipantSession::onShutdown(const Message& request) {
   } catch (const std::exception& e) {
     logError(std::string("final summary failed: ") + e.what());
   }
+  summary["session_timings"] = {{"solve_s", m_solveSeconds},
+                                {"solve_requests", m_solveRequests},
+                                {"step_control_s", m_stepSeconds},
+                                {"output_s", m_outputSeconds}};
   finish(ExitCode::Ok);
   return reply(MessageType::Bye, request, {{"summary", std::move(summary)}});
 }

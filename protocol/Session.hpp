@@ -48,6 +48,10 @@ class ParticipantSession {
   std::int64_t m_lastAccepted = -1;
   std::int64_t m_lastIteration = -1;
   bool m_lastSolveConverged = false;
+  /// Wall time inside the Solver per request kind (s), reported as "session_timings" in the BYE summary: the
+  /// participant's own work, to be told apart from the communication the coupler sees on top of it.
+  double m_solveSeconds = 0.0, m_stepSeconds = 0.0, m_outputSeconds = 0.0;
+  long m_solveRequests = 0;
 };
 
 }  // namespace pfsi::protocol

@@ -223,12 +223,14 @@ std::unique_ptr<SolidSetup> readSolidScene(const Json& sceneJson, const std::str
     setup->integrator.rhoInfinity = 0.8;
   }
   if (const auto n = s.optionalObject("newton")) {
-    n->allowOnly({"max_iterations", "residual_tolerance", "displacement_tolerance", "line_search_cuts"});
+    n->allowOnly(
+        {"max_iterations", "residual_tolerance", "displacement_tolerance", "line_search_cuts", "line_search"});
     NewtonSettings& ns = setup->integrator.newton;
     ns.maxIterations = n->integer("max_iterations", ns.maxIterations, Range::closed(1, 1000));
     ns.residualTolerance = n->number("residual_tolerance", ns.residualTolerance, Range::open(0.0, 1.0));
     ns.displacementTolerance = n->number("displacement_tolerance", ns.displacementTolerance, Range::open(0.0, 1.0));
     ns.maxLineSearchCuts = n->integer("line_search_cuts", ns.maxLineSearchCuts, Range::closed(0, 30));
+    ns.decreasingLineSearch = n->choice("line_search", "safeguard", {"safeguard", "decrease"}) == "decrease";
   }
   setup->bcs = BoundaryConditions(setup->mesh.dofCount());
   for (const JsonView& bc : s.array("boundary_conditions")) readBoundaryCondition(bc, setup->mesh, setup->bcs);

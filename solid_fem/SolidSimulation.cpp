@@ -1,12 +1,45 @@
 #include "solid_fem/SolidSimulation.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
+#include <vector>
 
 #include "common/Log.hpp"
 #include "solid_fem/MaterialsJ2.hpp"
 #include "solid_fem/SolidOutput.hpp"
 
 namespace pfsi::solid {
+
+PlasticZone plasticZone(const Mesh& mesh, const std::vector<double>& equivalentPlasticStrain, double threshold) {
+  PlasticZone zone;
+  std::vector<std::pair<double, double>> intervals;
+  for (std::size_t c = 0; c < mesh.cells.size() && c < equivalentPlasticStrain.size(); ++c) {
+    if (!(equivalentPlasticStrain[c] > threshold)) continue;
+    const Cell& cell = mesh.cells[c];
+    const int n = cell.nodeCount();
+    double lo = mesh.nodes[cell.nodes[0]].x(), hi = lo, twiceArea = 0.0;
+    for (int k = 0; k < n; ++k) {
+      const Eigen::Vector2d& a = mesh.nodes[cell.nodes[k]];
+      const Eigen::Vector2d& b = mesh.nodes[cell.nodes[(k + 1) % n]];
+      lo = std::min(lo, a.x());
+      hi = std::max(hi, a.x());
+      twiceArea += a.x() * b.y() - b.x() * a.y();
+    }
+    ++zone.cells;
+    zone.area += 0.5 * std::abs(twiceArea);
+    intervals.emplace_back(lo, hi);
+  }
+  std::sort(intervals.begin(), intervals.end());
+  double end = -std::numeric_limits<double>::infinity();
+  for (const auto& [lo, hi] : intervals) {
+    if (hi <= end) continue;
+    zone.length += hi - std::max(lo, end);
+    end = hi;
+  }
+  return zone;
+}
 
 SolidSimulation::SolidSimulation(std::unique_ptr<SolidSetup> setup, std::string outDir)
     : m_setup(std::move(setup)), m_outDir(std::move(outDir)) {
@@ -163,6 +196,10 @@ Json SolidSimulation::metrics() const {
   m["solid_external_work_final"] = s.externalWork;
   m["solid_energy_balance_drift"] = m_metrics.energyScale > 0.0 ? m_metrics.energyDrift / m_metrics.energyScale : 0.0;
   m["solid_equivalent_plastic_strain_max"] = maxPlastic;
+  const PlasticZone zone = plasticZone(m_setup->mesh, m_system->cellFields().equivalentPlasticStrain,
+                                       kPlasticZoneThreshold);
+  m["solid_plastic_zone_length"] = zone.length;
+  m["solid_plastic_zone_area"] = zone.area;
   m["solid_newton_iterations_mean"] =
       m_metrics.steps > 0 ? static_cast<double>(m_metrics.newtonIterations) / m_metrics.steps : 0.0;
   m["solid_newton_iterations_max"] = m_metrics.newtonIterationsMax;

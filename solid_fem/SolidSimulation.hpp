@@ -30,6 +30,18 @@ struct RunMetrics {
   double factorSeconds = 0.0;
 };
 
+/// Extent of the plastic zone: the cells whose equivalent plastic strain (cell mean) exceeds `threshold`.
+struct PlasticZone {
+  int cells = 0;
+  double length = 0.0;  ///< measure of the union of their reference x-intervals [min x, max x] (span-wise), m
+  double area = 0.0;    ///< their total reference area, m² (per m depth)
+};
+PlasticZone plasticZone(const Mesh& mesh, const std::vector<double>& equivalentPlasticStrain, double threshold);
+
+/// The threshold of the `solid_plastic_zone_*` metrics: 0.2 % equivalent plastic strain (the offset-yield
+/// convention).
+constexpr double kPlasticZoneThreshold = 2e-3;
+
 class SolidSimulation {
  public:
   /// `outDir` empty: no files are written (tests, benchmark).

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "common/Log.hpp"
 
@@ -210,22 +211,48 @@ StepStats TimeIntegrator::step(double dt, const Eigen::VectorXd& stepForce) {
       stats.status = SolveStatus::NotFinite;
       return stats;
     }
-    // Safeguarding backtracking line search: the full Newton step is kept unless it inverts an element or
-    // makes |R_free| grow more than tenfold (divergence); then s is halved (up to line_search_cuts times).
-    // A strict monotone rule would stall the large-rotation cases, where the first iterate of a step
-    // legitimately raises the residual before Newton converges quadratically.
-    double s = 1.0;
-    Terms trialTerms;
-    Eigen::VectorXd uTry;
+    // Backtracking line search (docs/solid.md §3). "safeguard": a correction is kept unless it inverts an element
+    // or makes |R_free| grow more than tenfold (a strict monotone rule would stall the large-rotation cases, where
+    // the first iterate legitimately raises the residual before Newton converges quadratically). "decrease": the
+    // same for the first two corrections of a step, then |R_free| must decrease: the elastic/plastic switch of
+    // the J2 return map makes R only piecewise smooth, and undamped Newton can cycle there (measured on the
+    // 145.7 m/s bird panel: |R|/F_ref alternating between 0.095 and 0.147 for 25 iterations). Otherwise s is
+    // halved, up to line_search_cuts times, and when no cut satisfies the rule the trial with the smallest
+    // residual is kept. A trial already inside the residual tolerance is always kept.
+    const bool decrease = ns.decreasingLineSearch && k >= 2;
+    double s = 1.0, bestNorm = std::numeric_limits<double>::infinity(), bestS = 0.0;
+    Terms trialTerms, bestTerms;
+    Eigen::VectorXd uTry, bestU;
     for (int cut = 0;; ++cut) {
       uTry = u;
       for (std::size_t i = 0; i < m_freeDofs.size(); ++i) uTry[m_freeDofs[i]] += s * delta[i];
       const SolveStatus st = evaluate(uTry, t1, dt, stepForce, true, trialTerms, stats);
       const bool ok = st == SolveStatus::Converged;
-      if (ok && (reduce(trialTerms.residual).norm() <= 10.0 * rNorm || cut >= ns.maxLineSearchCuts)) break;
-      if (!ok && cut >= ns.maxLineSearchCuts) {
-        stats.status = st;
-        return stats;
+      const double trialNorm = ok ? reduce(trialTerms.residual).norm() : std::numeric_limits<double>::infinity();
+      if (!decrease) {
+        if (ok && (trialNorm <= 10.0 * rNorm || cut >= ns.maxLineSearchCuts)) break;
+        if (!ok && cut >= ns.maxLineSearchCuts) {
+          stats.status = st;
+          return stats;
+        }
+      } else {
+        if (ok && (trialNorm < rNorm || trialNorm <= ns.residualTolerance * trialTerms.forceScale)) break;
+        if (ok && trialNorm < bestNorm) {
+          bestNorm = trialNorm;
+          bestS = s;
+          bestU = uTry;
+          bestTerms = trialTerms;
+        }
+        if (cut >= ns.maxLineSearchCuts) {
+          if (bestS == 0.0) {
+            stats.status = st;
+            return stats;
+          }
+          s = bestS;
+          uTry = std::move(bestU);
+          trialTerms = std::move(bestTerms);
+          break;
+        }
       }
       s *= 0.5;
       ++stats.lineSearchCuts;

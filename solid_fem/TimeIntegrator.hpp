@@ -27,6 +27,9 @@ struct NewtonSettings {
   double residualTolerance = 1e-8;
   double displacementTolerance = 1e-8;
   int maxLineSearchCuts = 6;
+  /// Line-search rule (docs/solid.md §3): false = "safeguard" (every correction may raise |R_free| up to tenfold),
+  /// true = "decrease" (the first two may, later ones must lower it).
+  bool decreasingLineSearch = false;
 };
 
 struct IntegratorSettings {

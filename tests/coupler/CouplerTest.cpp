@@ -3,10 +3,12 @@
 #include <sstream>
 
 #include <Eigen/Dense>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <thread>
 
 #include "FakeParticipants.hpp"
 #include "coupler/Coupler.hpp"
@@ -330,6 +332,33 @@ TEST(Coupler, NonMatchingMeshesReachTheSameFixedPoint) {
   const Eigen::MatrixXd K = kStiffness * Eigen::MatrixXd::Identity(3, 3) + kLoadSlope * M.transpose() * M;
   const Eigen::VectorXd dx = K.ldlt().solve(M.transpose() * Eigen::VectorXd::Constant(9, kLoadX * 1.1));
   for (Eigen::Index j = 0; j < 3; ++j) EXPECT_NEAR(r.displacement(2 * j), dx(j), 1e-9);
+}
+
+TEST(Coupler, TimesTheWaitOnEachParticipantApartFromItsOwnWork) {
+  // The fluid takes 2 ms per SOLVE, the structure nothing: the fluid wait holds at least 2 ms per solve, the
+  // structure wait much less, and the coupler's own work is the rest of the loop.
+  CouplerSettings s = settings(Algorithm::Aitken);
+  LoadFluid fluid(lineMesh(5), kLoadSlope, kLoadX, kLoadY);
+  SpringStructure structure(lineMesh(5), kStiffness);
+  fluid.failWhen = [](std::int64_t, double) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    return false;
+  };
+  const CaseResult r = runCase(s, fluid, structure, outDir("timings"));
+  ASSERT_EQ(r.code, ExitCode::Ok);
+  const Json& t = r.summary.at("timings");
+  const double loop = t.at("loop_s"), waitFluid = t.at("wait_fluid_s"), waitStructure = t.at("wait_structure_s");
+  EXPECT_GE(waitFluid, 0.002 * fluid.solves);
+  EXPECT_LT(waitStructure, 0.5 * waitFluid);
+  EXPECT_GE(loop, waitFluid + waitStructure);
+  EXPECT_NEAR(t.at("coupler_work_s").get<double>(), loop - waitFluid - waitStructure, 1e-12);
+  const auto requests = [](const testing::FakeParticipant& p) {
+    return static_cast<long>(p.beginSteps.size() + p.accepted.size() + p.rejected.size() + p.outputs.size()) +
+           p.solves;
+  };
+  EXPECT_EQ(t.at("fluid_requests").get<long>(), requests(fluid));
+  EXPECT_EQ(t.at("structure_requests").get<long>(), requests(structure));
+  EXPECT_GE(t.at("mapping_setup_s").get<double>(), 0.0);
 }
 
 }  // namespace

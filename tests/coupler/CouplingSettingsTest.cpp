@@ -57,6 +57,13 @@ TEST(CouplingSettings, ReadsEverySetting) {
   EXPECT_DOUBLE_EQ(c.dtGrowth, 1.5);
 }
 
+TEST(CouplingSettings, ReadsTheMortarMapping) {
+  Json j = scene();
+  j["coupling"] = Json::parse(R"({"mapping": "mortar"})");
+  EXPECT_EQ(readCouplerSettings(j).coupling.mapping, MappingKind::Mortar);
+  EXPECT_STREQ(toString(MappingKind::Mortar), "mortar");
+}
+
 struct BadCase {
   const char* pointer;  ///< JSON pointer of the member to set
   const char* value;    ///< JSON text of the bad value ("null" removes the member)

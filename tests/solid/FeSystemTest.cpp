@@ -5,6 +5,7 @@
 #include "solid_fem/FeSystem.hpp"
 #include "solid_fem/Materials.hpp"
 #include "solid_fem/MeshGenerator.hpp"
+#include "solid_fem/SolidSimulation.hpp"
 #include "solid_fem/TimeIntegrator.hpp"
 
 using namespace pfsi;
@@ -110,4 +111,19 @@ TEST(FeSystem, MassMatrixCarriesTheTotalMassInEachDirection) {
     for (int a = 0; a < mesh.nodeCount(); ++a) ex[2 * a] = 1.0;
     EXPECT_NEAR(ex.dot(system.massMatrix() * ex), 7.0 * area, 1e-12) << "lumped " << lumped;
   }
+}
+
+TEST(PlasticZone, MeasuresTheSpanwiseUnionAndTheAreaOfTheCellsAboveTheThreshold) {
+  // A 10 x 2 panel of 0.1 x 0.05 cells, cells numbered row by row from the bottom left. Plastic: bottom cells
+  // 2, 3 and 7, top cells 3 and 4 (overlapping cell 3 above and below): x-union [0.2, 0.5] + [0.7, 0.8].
+  Mesh m = generateBlock(rectangleBlock(Eigen::Vector2d(0, 0), 1.0, 0.1, 10, 2));
+  std::vector<double> ep(20, 0.0);
+  for (int c : {2, 3, 7}) ep[c] = 0.01;
+  for (int c : {13, 14}) ep[c] = 0.003;
+  ep[5] = 0.002;  // at the threshold: not counted
+  const PlasticZone zone = plasticZone(m, ep, 2e-3);
+  EXPECT_EQ(zone.cells, 5);
+  EXPECT_NEAR(zone.length, 0.4, 1e-12);
+  EXPECT_NEAR(zone.area, 5 * 0.1 * 0.05, 1e-12);
+  EXPECT_EQ(plasticZone(m, std::vector<double>(20, 0.0), 2e-3).cells, 0);
 }

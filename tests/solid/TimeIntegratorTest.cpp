@@ -216,3 +216,62 @@ TEST(TimeIntegrator, PrescribedDisplacementDrivesChainAndReactionDoesTheWork) {
   EXPECT_NEAR(ti.state().externalWork, ti.state().storedEnergy, 1e-12);
   EXPECT_NEAR(ti.state().storedEnergy, 2 * 0.5 * 100.0 * 0.01, 1e-12);
 }
+
+namespace {
+/// One dof with the softening force f = atan(u) (tangent 1/(1 + u²)) under the load 0.5: from u = 3 undamped
+/// Newton on atan(u) = 0.5 overshoots further at every iteration while |R| stays below π/2 + 0.5.
+class SofteningSpring : public DiscreteSystem {
+ public:
+  SofteningSpring() {
+    m_mass.resize(1, 1);
+    m_mass.insert(0, 0) = 1.0;
+  }
+  int dofCount() const override { return 1; }
+  const Eigen::SparseMatrix<double>& massMatrix() const override { return m_mass; }
+  pfsi::SolveStatus evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& f, Eigen::SparseMatrix<double>* k) override {
+    f.setConstant(1, std::atan(u[0]));
+    if (k) {
+      k->resize(1, 1);
+      k->insert(0, 0) = 1.0 / (1.0 + u[0] * u[0]);
+    }
+    return pfsi::SolveStatus::Converged;
+  }
+  void commit() override {}
+  double storedEnergy() const override { return 0.0; }
+  double plasticDissipation() const override { return 0.0; }
+
+ private:
+  Eigen::SparseMatrix<double> m_mass;
+};
+
+StepStats softeningStep(bool decreasing, double& u) {
+  SofteningSpring spring;
+  BoundaryConditions bcs(1);
+  NodalLoad load;
+  load.nodes = {0};
+  load.value = Eigen::Vector2d(0.5, 0.0);  // x component drives dof 0 of node 0
+  bcs.addNodalLoad(load);
+  Mesh none;
+  IntegratorSettings s = dynamicSettings(1.0);
+  s.quasiStatic = true;
+  s.newton.decreasingLineSearch = decreasing;
+  TimeIntegrator ti(spring, bcs, none, s);
+  EXPECT_EQ(ti.initialize(0.0, Eigen::VectorXd::Constant(1, 3.0), Eigen::VectorXd::Zero(1)),
+            pfsi::SolveStatus::Converged);
+  const StepStats st = ti.step(1.0);
+  if (st.status == pfsi::SolveStatus::Converged) u = ti.trial().u[0];
+  return st;
+}
+}  // namespace
+
+TEST(TimeIntegrator, DecreasingLineSearchConvergesWhereTheTenfoldSafeguardLetsNewtonRunAway) {
+  // "safeguard" keeps every correction (|R| never grows tenfold): the iterates run away until they overflow and
+  // the step fails. "decrease" halves the corrections from the third on until |R| drops: u = tan(0.5).
+  double u = 0.0;
+  EXPECT_NE(softeningStep(false, u).status, pfsi::SolveStatus::Converged);
+  const StepStats st = softeningStep(true, u);
+  ASSERT_EQ(st.status, pfsi::SolveStatus::Converged);
+  EXPECT_NEAR(u, std::tan(0.5), 1e-10);
+  EXPECT_GT(st.lineSearchCuts, 0);
+  EXPECT_LE(st.iterations, 25);
+}

@@ -82,6 +82,7 @@ expect_bad("E <= 0", set_(["material", "E"], -1.0), "structure.material.E", "-1"
 expect_bad("density <= 0", set_(["material", "density"], 0.0), "structure.material.density", "0")
 expect_bad("nu = 0.5", set_(["material", "nu"], 0.5), "structure.material.nu", "0.5")
 expect_bad("nu = -1", set_(["material", "nu"], -1.0), "structure.material.nu", "-1")
+expect_bad("unknown line search", set_(["newton"], {"line_search": "armijo"}), "structure.newton.line_search", "armijo")
 expect_bad("yield stress <= 0",
            set_(["material"], {"type": "j2_plastic", "E": 1e7, "nu": 0.3, "density": 1000.0, "yield_stress": 0.0}),
            "structure.material.yield_stress", "0")
