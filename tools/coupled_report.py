@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Physical checks and case metrics of a finished coupled run, added to its summary.json.
 
-Usage: coupled_report.py OUT_DIR [--peak COLUMN ...] [--reference CSV] [--plot PNG --column COLUMN]
+Usage: coupled_report.py OUT_DIR [--peak COLUMN ...] [--reference CSV] [--plot PNG --column COLUMN [--label TEXT]]
 
 - `--peak COLUMN`: metrics `<COLUMN>_peak` (the signed value of largest magnitude in history.csv) and
   `<COLUMN>_peak_time` (its time, s).
@@ -130,7 +130,7 @@ def report(summary, history, peaks):
     return metrics
 
 
-def plot(history, column, reference, png):
+def plot(history, column, reference, png, label=None):
     """PNG of history[column] against time with the reference CSV's curves; False (warning) without matplotlib."""
     try:
         import matplotlib
@@ -140,7 +140,7 @@ def plot(history, column, reference, png):
         print("coupled_report: matplotlib missing, no plot", file=sys.stderr)
         return False
     fig, ax = plt.subplots(figsize=(7, 4))
-    ax.plot(history["time"], history[column], "k-", label=f"pfsi ({column})")
+    ax.plot(history["time"], history[column], "k-", label=label or f"pfsi ({column})")
     if reference:
         ref = read_history(reference)
         names = list(ref)
@@ -163,6 +163,7 @@ def main(argv=None):
     parser.add_argument("--reference")
     parser.add_argument("--plot")
     parser.add_argument("--column")
+    parser.add_argument("--label", help="legend of the run's curve (default: pfsi (COLUMN))")
     args = parser.parse_args(argv)
     out = Path(args.out_dir)
     summary_path = out / "summary.json"
@@ -179,7 +180,7 @@ def main(argv=None):
         if not args.column:
             print("coupled_report: --plot needs --column", file=sys.stderr)
             return 2
-        plot(history, args.column, args.reference, args.plot)
+        plot(history, args.column, args.reference, args.plot, args.label)
     print(json.dumps(metrics))
     return 0
 
