@@ -75,12 +75,17 @@ void readRemesh(const JsonView& fluid, FluidScene& s) {
   s.remesh.alpha = fluid.number("alpha", s.remesh.alpha, Range{1.0, 3.0, false, false});
   auto remesh = fluid.optionalObject("remesh");
   if (!remesh) return;
-  remesh->allowOnly({"add_area_factor", "remove_distance_factor", "wall_distance_factor", "add_remove", "domain"});
+  remesh->allowOnly({"add_area_factor", "remove_distance_factor", "wall_distance_factor", "add_remove", "domain",
+                     "add_density_factor", "add_distance_factor", "domain_memory", "conserve_area"});
   s.remesh.addAreaFactor = remesh->number("add_area_factor", s.remesh.addAreaFactor, Range::open(0, 10));
   s.remesh.removeDistanceFactor =
       remesh->number("remove_distance_factor", s.remesh.removeDistanceFactor, Range::open(0, 1));
   s.remesh.wallDistanceFactor = remesh->number("wall_distance_factor", s.remesh.wallDistanceFactor, Range::open(0, 1));
   s.remesh.addRemoveNodes = remesh->boolean("add_remove", s.remesh.addRemoveNodes);
+  s.remesh.addDensityFactor = remesh->number("add_density_factor", s.remesh.addDensityFactor, Range::open(0, 10));
+  s.remesh.addDistanceFactor = remesh->number("add_distance_factor", s.remesh.addDistanceFactor, Range::open(0, 2));
+  s.remesh.domainMemory = remesh->boolean("domain_memory", s.remesh.domainMemory);
+  s.remesh.conserveArea = remesh->boolean("conserve_area", s.remesh.conserveArea);
   if (auto domain = remesh->optionalObject("domain")) {
     domain->allowOnly({"min", "max"});
     s.remesh.domainMin = readPoint(*domain, "min");

@@ -97,6 +97,75 @@ class PointGrid {
   std::vector<int> m_start, m_fill, m_items, m_cellOf;
 };
 
+/// The previous step's fluid domain at the particles' current positions: its triangles as coordinates (valid
+/// across node addition/removal), bucketed by bounding box on a uniform grid, for "is this point fluid?" queries.
+class PreviousDomain {
+ public:
+  void clear() {
+    m_triangles.clear();
+    m_nx = m_ny = 0;
+  }
+  bool empty() const { return m_triangles.empty(); }
+
+  void build(const Particles& particles, const FluidMesh& mesh, double cellSize) {
+    clear();
+    for (const auto& t : mesh.triangles) m_triangles.push_back({particles.x[t[0]], particles.x[t[1]], particles.x[t[2]]});
+    if (m_triangles.empty()) return;
+    Vec2 lo(std::numeric_limits<double>::max(), std::numeric_limits<double>::max());
+    Vec2 hi = -lo;
+    for (const auto& t : m_triangles)
+      for (const Vec2& p : t) {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+    const Vec2 extent = hi - lo;
+    const double maxCells = 4.0 * static_cast<double>(m_triangles.size()) + 16.0;
+    m_cell = std::max({cellSize, std::sqrt(extent.x() * extent.y() / maxCells), extent.maxCoeff() / maxCells, 1e-300});
+    m_origin = lo;
+    m_nx = static_cast<int>(extent.x() / m_cell) + 1;
+    m_ny = static_cast<int>(extent.y() / m_cell) + 1;
+    m_start.assign(static_cast<std::size_t>(m_nx) * m_ny + 1, 0);
+    const auto forCells = [&](const std::array<Vec2, 3>& t, auto&& f) {
+      const Vec2 a = t[0].cwiseMin(t[1]).cwiseMin(t[2]), b = t[0].cwiseMax(t[1]).cwiseMax(t[2]);
+      for (int cj = clampY(a.y()); cj <= clampY(b.y()); ++cj)
+        for (int ci = clampX(a.x()); ci <= clampX(b.x()); ++ci) f(cj * m_nx + ci);
+    };
+    for (const auto& t : m_triangles) forCells(t, [&](int c) { ++m_start[c + 1]; });
+    for (std::size_t c = 1; c < m_start.size(); ++c) m_start[c] += m_start[c - 1];
+    m_items.resize(m_start.back());
+    m_fill.assign(m_start.begin(), m_start.end() - 1);
+    for (std::size_t k = 0; k < m_triangles.size(); ++k)
+      forCells(m_triangles[k], [&](int c) { m_items[m_fill[c]++] = static_cast<int>(k); });
+  }
+
+  /// True when `x` lies in one of the previous triangles (closed, with a relative tolerance of 1e-9).
+  bool contains(const Vec2& x) const {
+    if (m_nx == 0) return false;
+    const double fx = (x.x() - m_origin.x()) / m_cell, fy = (x.y() - m_origin.y()) / m_cell;
+    if (fx < -1 || fy < -1 || fx > m_nx + 1 || fy > m_ny + 1) return false;
+    const int c = clampY(x.y()) * m_nx + clampX(x.x());
+    for (int k = m_start[c]; k < m_start[c + 1]; ++k) {
+      const auto& t = m_triangles[m_items[k]];
+      const double area = signedArea(t[0], t[1], t[2]);
+      const double tol = -1e-9 * std::abs(area);
+      if (signedArea(x, t[1], t[2]) * (area > 0 ? 1 : -1) >= tol && signedArea(t[0], x, t[2]) * (area > 0 ? 1 : -1) >= tol &&
+          signedArea(t[0], t[1], x) * (area > 0 ? 1 : -1) >= tol)
+        return true;
+    }
+    return false;
+  }
+
+ private:
+  int clampX(double v) const { return std::clamp(static_cast<int>(std::floor((v - m_origin.x()) / m_cell)), 0, m_nx - 1); }
+  int clampY(double v) const { return std::clamp(static_cast<int>(std::floor((v - m_origin.y()) / m_cell)), 0, m_ny - 1); }
+
+  std::vector<std::array<Vec2, 3>> m_triangles;
+  double m_cell = 1;
+  Vec2 m_origin{0, 0};
+  int m_nx = 0, m_ny = 0;
+  std::vector<int> m_start, m_fill, m_items;
+};
+
 /// Buffers reused from one remesh to the next (no per-step allocation once warmed up).
 struct Workspace {
   Delaunay triangulation;
@@ -104,7 +173,11 @@ struct Workspace {
   std::vector<bool> remove;
   std::vector<bool> surface;  ///< per particle: exposed in the previous mesh (see exposed())
   std::vector<std::array<std::int64_t, 3>> surfaceTriangles;  ///< sorted tag triples of previous all-exposed triangles
+  std::vector<double> nodeArea;     ///< per particle: a third of the area of its triangles (node addition)
+  std::vector<Vec2> addedPoints;    ///< positions of the nodes added this step
   PointGrid grid;
+  PreviousDomain previousDomain;
+  std::vector<Vec2> gradient;       ///< area gradient at the boundary nodes (conserveArea)
 };
 
 /// Sorted tags of a triangle, the key of the previous-step lookup.
@@ -134,32 +207,110 @@ bool meshMatches(const Particles& particles, const FluidMesh& mesh) {
   return mesh.inMesh.size() == particles.size() && mesh.freeSurface.size() == particles.size();
 }
 
-/// Node addition on the previous mesh: (1) a fluid node at the centroid of every kept triangle with area > omega
-/// h_e^2 (h_e the mean target spacing of its vertices) and no vertex on the free surface, v, p, h averaged over
-/// its vertices; (2) a fluid node at the midpoint of every fluid-fluid boundary edge longer than
-/// lambda (h_a + h_b) / 2, v, p, h averaged over its ends. (2) splits a kept triangle into two with the same total
-/// area, so a stretched free surface is refined before the alpha test would drop its triangles (area loss).
-/// Fluid-wall boundary edges are not split: at a moving contact line that would put fluid in the air between
-/// the front and the wall ahead of it.
+/// Smallest distance from `x` to a particle (grid of the particles before addition) or to one of the points in
+/// `added`, capped at `limit` (returns `limit` when nothing is closer).
+double nearestDistance(const Particles& particles, const PointGrid& grid, const std::vector<Vec2>& added,
+                       const Vec2& x, double limit) {
+  double best = limit;
+  const Vec2 pad(limit, limit);
+  grid.visitBox(x - pad, x + pad, [&](int j) { best = std::min(best, (particles.x[j] - x).norm()); });
+  for (const Vec2& y : added) best = std::min(best, (y - x).norm());
+  return best;
+}
+
+/// Node addition on the previous mesh (at the particles' current positions), capped by the particle density:
+/// (1) interior: a triangle with no free-surface vertex, area > omega h_e^2, whose fluid vertices have a mean nodal
+/// area (a third of the area of the triangles around the node) > zeta h_e^2 — the local density is below
+/// 1 / (zeta h^2) — gets a node at its circumcentre when that lies inside it (the centre of the largest empty circle),
+/// else at the midpoint of its longest edge that is not wall-wall; v and p interpolated linearly there (barycentric
+/// weights; the edge's ends for a midpoint). Candidates are taken largest nodal area first, and a node is added only
+/// when it is at least delta h_e from every node (existing or added this step). A stretched
+/// but not diluted region (shear: nodal areas ~ h^2) gets no node, so the node count cannot run away.
+/// (2) surface: a node at the midpoint of every fluid-fluid boundary edge longer than lambda (h_a + h_b) / 2, v, p,
+/// h averaged over its ends (no distance test: a surface split that is refused loses area when the alpha test then
+/// drops the stretched triangle; the surface node spacing stays >= lambda h / 2). It splits a kept triangle into two with the
+/// same total area, so a stretched free surface is refined before the alpha test would drop its triangles (area
+/// loss). Fluid-wall boundary edges are not split: at a moving contact line that would put fluid in the air
+/// between the front and the wall ahead of it.
 /// Returns the numbers of nodes added by (1) and by (2); the nodes of (2) are appended last.
-std::pair<int, int> addNodes(Particles& particles, const FluidMesh& mesh, const RemeshSettings& settings) {
+std::pair<int, int> addNodes(Particles& particles, const FluidMesh& mesh, const RemeshSettings& settings,
+                             Workspace& ws) {
   std::int64_t nextTag = 0;
   for (std::int64_t t : particles.tag) nextTag = std::max(nextTag, t + 1);
-  int added = 0;
-  for (const auto& tri : mesh.triangles) {
+  const std::size_t n = particles.size();
+  double hMax = 0;
+  for (double hi : particles.h) hMax = std::max(hMax, hi);
+  ws.grid.build(particles.x, std::max(settings.addDistanceFactor, 1e-3) * hMax);
+  ws.nodeArea.assign(n, 0.0);
+  for (const auto& t : mesh.triangles) {
+    const double third = std::abs(signedArea(particles.x[t[0]], particles.x[t[1]], particles.x[t[2]])) / 3.0;
+    for (int k : t) ws.nodeArea[k] += third;
+  }
+  struct Candidate {
+    double dilution;  ///< mean nodal area of the fluid vertices / h_e^2
+    int triangle;
+  };
+  std::vector<Candidate> candidates;
+  for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
+    const auto& tri = mesh.triangles[e];
     const int a = tri[0], b = tri[1], c = tri[2];
     if (mesh.freeSurface[a] || mesh.freeSurface[b] || mesh.freeSurface[c]) continue;
-    int fluidVertex = -1;
-    for (int k : tri)
-      if (!particles.isWall(k)) fluidVertex = k;
-    if (fluidVertex < 0) continue;
     const double he = (particles.h[a] + particles.h[b] + particles.h[c]) / 3.0;
     if (std::abs(signedArea(particles.x[a], particles.x[b], particles.x[c])) <= settings.addAreaFactor * he * he)
       continue;
-    particles.add((particles.x[a] + particles.x[b] + particles.x[c]) / 3.0,
-                  (particles.v[a] + particles.v[b] + particles.v[c]) / 3.0,
-                  (particles.p[a] + particles.p[b] + particles.p[c]) / 3.0, NodeKind::Fluid, -1,
+    double fluidArea = 0;
+    int fluid = 0;
+    for (int k : tri)
+      if (!particles.isWall(k)) {
+        fluidArea += ws.nodeArea[k];
+        ++fluid;
+      }
+    if (fluid == 0) continue;
+    const double dilution = fluidArea / fluid / (he * he);
+    if (dilution > settings.addDensityFactor) candidates.push_back({dilution, static_cast<int>(e)});
+  }
+  std::sort(candidates.begin(), candidates.end(), [](const Candidate& l, const Candidate& r) {
+    return l.dilution != r.dilution ? l.dilution > r.dilution : l.triangle < r.triangle;
+  });
+  std::vector<Vec2>& addedAt = ws.addedPoints;
+  addedAt.clear();
+  int added = 0;
+  for (const Candidate& cand : candidates) {
+    const auto& tri = mesh.triangles[cand.triangle];
+    const int a = tri[0], b = tri[1], c = tri[2];
+    const Vec2 &xa = particles.x[a], &xb = particles.x[b], &xc = particles.x[c];
+    const double area2 = 2.0 * signedArea(xa, xb, xc);
+    if (!(std::abs(area2) > 0)) continue;
+    // Circumcentre and its barycentric weights (w_k = sin 2 theta_k / sum: all >= 0 for a non-obtuse triangle).
+    const double la = (xb - xc).squaredNorm(), lb = (xc - xa).squaredNorm(), lc = (xa - xb).squaredNorm();
+    std::array<double, 3> w = {la * (lb + lc - la), lb * (lc + la - lb), lc * (la + lb - lc)};
+    const double wSum = w[0] + w[1] + w[2];
+    if (w[0] >= 0 && w[1] >= 0 && w[2] >= 0 && wSum > 0) {
+      for (double& wk : w) wk /= wSum;
+    } else {
+      // Longest edge not wall-wall: its midpoint.
+      const std::array<std::array<int, 3>, 3> edges = {{{b, c, 0}, {c, a, 1}, {a, b, 2}}};
+      const std::array<double, 3> len2 = {la, lb, lc};
+      int best = -1;
+      for (int k = 0; k < 3; ++k) {
+        if (particles.isWall(edges[k][0]) && particles.isWall(edges[k][1])) continue;
+        if (best < 0 || len2[k] > len2[best]) best = k;
+      }
+      if (best < 0) continue;
+      w = {0.5, 0.5, 0.5};
+      w[best] = 0;  // the vertex opposite the edge
+    }
+    const Vec2 x = w[0] * xa + w[1] * xb + w[2] * xc;
+    const double he = (particles.h[a] + particles.h[b] + particles.h[c]) / 3.0;
+    const double minDistance = settings.addDistanceFactor * he;
+    if (nearestDistance(particles, ws.grid, addedAt, x, minDistance) < minDistance) continue;
+    int fluidVertex = -1;
+    for (int k : tri)
+      if (!particles.isWall(k)) fluidVertex = k;
+    particles.add(x, w[0] * particles.v[a] + w[1] * particles.v[b] + w[2] * particles.v[c],
+                  w[0] * particles.p[a] + w[1] * particles.p[b] + w[2] * particles.p[c], NodeKind::Fluid, -1,
                   particles.bodyId[fluidVertex], he, nextTag++);
+    addedAt.push_back(x);
     ++added;
   }
   int onSurface = 0;
@@ -168,9 +319,9 @@ std::pair<int, int> addNodes(Particles& particles, const FluidMesh& mesh, const 
     if (particles.isWall(a) || particles.isWall(b)) continue;
     const double he = 0.5 * (particles.h[a] + particles.h[b]);
     if ((particles.x[b] - particles.x[a]).norm() <= settings.addEdgeFactor * he) continue;
-    particles.add(0.5 * (particles.x[a] + particles.x[b]), 0.5 * (particles.v[a] + particles.v[b]),
-                  0.5 * (particles.p[a] + particles.p[b]), NodeKind::Fluid, -1, particles.bodyId[a], he,
-                  nextTag++);
+    const Vec2 x = 0.5 * (particles.x[a] + particles.x[b]);
+    particles.add(x, 0.5 * (particles.v[a] + particles.v[b]), 0.5 * (particles.p[a] + particles.p[b]),
+                  NodeKind::Fluid, -1, particles.bodyId[a], he, nextTag++);
     ++onSurface;
   }
   return {added, onSurface};
@@ -257,7 +408,8 @@ int flagTooClose(const Particles& particles, const std::vector<bool>& surface, c
 /// dropped one), free-surface and in-mesh flags. Returns the number of voids filled.
 int extractMesh(const Particles& particles, Delaunay& dt, const RemeshSettings& settings,
                 const std::vector<bool>& previousSurface,
-                const std::vector<std::array<std::int64_t, 3>>& previousSurfaceTriangles, FluidMesh& mesh) {
+                const std::vector<std::array<std::int64_t, 3>>& previousSurfaceTriangles,
+                const PreviousDomain& previousDomain, FluidMesh& mesh, RemeshStats& stats) {
   enum : int { WallOnly = -1, Rejected = 0, Kept = 1, Filled = 2 };
   const std::size_t n = particles.size();
   mesh.clear();
@@ -273,11 +425,27 @@ int extractMesh(const Particles& particles, Delaunay& dt, const RemeshSettings& 
     const double he = (particles.h[a] + particles.h[b] + particles.h[c]) / 3.0;
     const double radius = circumradius(particles.x[a], particles.x[b], particles.x[c]);
     double limit = settings.alpha;
-    if (radius > settings.contactAlpha * he && !previousSurface.empty() && previousSurface[a] &&
-        previousSurface[b] && previousSurface[c] &&
-        !std::binary_search(previousSurfaceTriangles.begin(), previousSurfaceTriangles.end(),
-                            tagKey(particles, a, b, c)))
-      limit = settings.contactAlpha;
+    if (radius <= settings.alpha * he && !previousSurface.empty() &&
+        (previousSurface[a] || previousSurface[b] || previousSurface[c])) {
+      const bool allExposed = previousSurface[a] && previousSurface[b] && previousSurface[c];
+      if (!previousDomain.empty()) {
+        // Domain memory: a face next to the previous surface is fluid if its centroid was fluid; outside the
+        // previous domain only a contact (three previously exposed nodes) under contactAlpha.
+        const Vec2 centroid = (particles.x[a] + particles.x[b] + particles.x[c]) / 3.0;
+        if (!previousDomain.contains(centroid)) {
+          limit = allExposed ? settings.contactAlpha : 0.0;
+          if (radius <= limit * he) {
+            const double area = std::abs(signedArea(particles.x[a], particles.x[b], particles.x[c]));
+            stats.contactArea += area;
+            if (particles.isWall(a) || particles.isWall(b) || particles.isWall(c)) stats.contactAreaWall += area;
+          }
+        }
+      } else if (allExposed && radius > settings.contactAlpha * he &&
+                 !std::binary_search(previousSurfaceTriangles.begin(), previousSurfaceTriangles.end(),
+                                     tagKey(particles, a, b, c))) {
+        limit = settings.contactAlpha;
+      }
+    }
     f->info() = radius <= limit * he ? Kept : Rejected;
   }
   int filled = 0;
@@ -291,6 +459,7 @@ int extractMesh(const Particles& particles, Delaunay& dt, const RemeshSettings& 
     if (enclosed) {
       f->info() = Filled;
       ++filled;
+      stats.filledArea += std::abs(signedArea(particles.x[node(f, 0)], particles.x[node(f, 1)], particles.x[node(f, 2)]));
     }
   }
   for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
@@ -314,6 +483,43 @@ int extractMesh(const Particles& particles, Delaunay& dt, const RemeshSettings& 
     }
   }
   return filled;
+}
+
+/// Conservative redistribution of the area the remeshing made (RemeshSettings::conserveArea): move the fluid
+/// nodes of the boundary along the area gradient g_i = dA/dx_i (half the sum of the outward normals times the
+/// lengths of their boundary edges: exact for the sum of the kept triangles) by s g_i, s = -(A - A_target) / sum
+/// |g_i|^2 — the smallest displacement (least squares) that restores A_target to first order; two passes make it
+/// exact to round-off. A node moves at most maxMove * h_i per step (what is left is carried by nothing: the
+/// remaining change is reported by the area). Wall nodes never move. Returns the area change applied (m^2).
+double redistributeArea(Particles& particles, const FluidMesh& mesh, double target, double maxMove,
+                        std::vector<Vec2>& gradient) {
+  double applied = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    const double area = meshArea(particles, mesh);
+    const double excess = area - target;
+    if (!(std::abs(excess) > 1e-14 * std::abs(target))) break;
+    gradient.assign(particles.size(), Vec2::Zero());
+    for (const auto& e : mesh.boundaryEdges) {
+      const int a = e[0], b = e[1];
+      if (particles.isWall(a) && particles.isWall(b)) continue;
+      const Vec2 d = particles.x[b] - particles.x[a];
+      const Vec2 half(0.5 * d.y(), -0.5 * d.x());  // outward (the kept face is on the left of a -> b)
+      if (!particles.isWall(a)) gradient[a] += half;
+      if (!particles.isWall(b)) gradient[b] += half;
+    }
+    double norm2 = 0;
+    for (std::size_t i = 0; i < particles.size(); ++i) norm2 += gradient[i].squaredNorm();
+    if (!(norm2 > 0)) break;
+    double step = -excess / norm2;
+    for (std::size_t i = 0; i < particles.size(); ++i) {
+      const double g = gradient[i].norm();
+      if (g > 0 && std::abs(step) * g > maxMove * particles.h[i]) step = std::copysign(maxMove * particles.h[i] / g, step);
+    }
+    for (std::size_t i = 0; i < particles.size(); ++i)
+      if (!particles.isWall(i)) particles.x[i] += step * gradient[i];
+    applied += meshArea(particles, mesh) - area;
+  }
+  return applied;
 }
 
 }  // namespace
@@ -342,10 +548,17 @@ RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& 
 
   auto start = std::chrono::steady_clock::now();
   const bool haveMesh = meshMatches(particles, mesh);
+  if (haveMesh) stats.areaBefore = meshArea(particles, mesh);
   ws.surfaceTriangles.clear();
   if (haveMesh) collectSurfaceTriangles(particles, mesh, ws.surfaceTriangles);
+  ws.previousDomain.clear();
+  if (haveMesh && settings.domainMemory) {
+    double hMax = 0;
+    for (double hi : particles.h) hMax = std::max(hMax, hi);
+    ws.previousDomain.build(particles, mesh, hMax);
+  }
   std::pair<int, int> added{0, 0};
-  if (settings.addRemoveNodes && haveMesh) added = addNodes(particles, mesh, settings);
+  if (settings.addRemoveNodes && haveMesh) added = addNodes(particles, mesh, settings, ws);
   stats.added = added.first + added.second;
   const std::size_t n = particles.size();
   ws.surface.assign(n, false);
@@ -377,8 +590,15 @@ RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& 
   stats.triangulationSeconds = secondsSince(start);
 
   start = std::chrono::steady_clock::now();
-  stats.voidsFilled = extractMesh(particles, ws.triangulation, settings, ws.surface, ws.surfaceTriangles, mesh);
+  stats.voidsFilled = extractMesh(particles, ws.triangulation, settings, ws.surface, ws.surfaceTriangles,
+                                  ws.previousDomain, mesh, stats);
   stats.alphaShapeSeconds = secondsSince(start);
+  stats.areaUncorrected = meshArea(particles, mesh);
+  if (settings.conserveArea && haveMesh && stats.areaBefore > 0) {
+    start = std::chrono::steady_clock::now();
+    stats.areaCorrection = redistributeArea(particles, mesh, stats.areaBefore, 0.05, ws.gradient);
+    stats.addRemoveSeconds += secondsSince(start);
+  }
   return stats;
 }
 

@@ -19,11 +19,18 @@ namespace pfsi::fluid {
 struct RemeshSettings {
   double alpha = 1.2;               ///< alpha-shape parameter (circumradius <= alpha * h)
   double contactAlpha = 0.8;        ///< stricter alpha for new triangles joining three previously exposed nodes
-  double addAreaFactor = 0.6;       ///< add a node at the centroid of a fluid triangle with area > factor * h^2
+  double addAreaFactor = 0.6;       ///< an interior triangle gets a node only when its area > factor * h^2 ...
+  double addDensityFactor = 1.25;   ///< ... and the mean nodal area of its fluid vertices > factor * h^2 (diluted)
+  double addDistanceFactor = 0.5;   ///< an added node is at least factor * h from every node
   double addEdgeFactor = 1.5;       ///< add a node at the midpoint of a fluid-fluid surface edge longer than factor * h
   double removeDistanceFactor = 0.4;///< of two fluid nodes closer than factor * h, remove one (half at the surface)
   double wallDistanceFactor = 0.25; ///< remove a fluid node closer than factor * h to a wall particle or segment
+  bool domainMemory = false;        ///< a new face at the surface is fluid only if its centroid was (else contact rule)
   bool addRemoveNodes = true;
+  /// Conservative redistribution (off by default): after remeshing, move the boundary fluid nodes along the area
+  /// gradient (least-squares, <= 0.05 h per step) so that the mesh area equals the previous mesh's area at the same
+  /// positions. Cancels the remeshing share of the drift (not the solver's); RemeshStats keeps the raw figure.
+  bool conserveArea = false;
   Vec2 domainMin{-1e30, -1e30};     ///< particles leaving this box are dropped
   Vec2 domainMax{1e30, 1e30};
 };
@@ -37,6 +44,12 @@ struct RemeshStats {
   int droppedOutside = 0;           ///< fluid particles outside the domain box or with non-finite positions
   int merged = 0;                   ///< particles CGAL merged with a coincident one (left out of the mesh)
   int voidsFilled = 0;              ///< alpha-rejected triangles kept because all three neighbours are kept
+  double areaBefore = 0;            ///< area of the previous mesh at the current positions (0 without one), m^2
+  double contactArea = 0;           ///< area of the kept triangles whose centroid was outside the previous domain
+  double contactAreaWall = 0;       ///< the part of contactArea in triangles with a wall vertex
+  double filledArea = 0;            ///< area of the filled one-element voids
+  double areaUncorrected = 0;       ///< mesh area after remeshing, before the conserveArea correction, m^2
+  double areaCorrection = 0;        ///< area change applied by the conserveArea correction (0 when off), m^2
 };
 
 /// Remesh in place: may add and remove fluid particles (never wall particles), rebuilds `mesh`.

@@ -11,6 +11,7 @@
 
 #include "common/Json.hpp"
 #include "fluid_pfem/FluidScene.hpp"
+#include "fluid_pfem/Shapes.hpp"
 #include "fluid_pfem/StandaloneRun.hpp"
 
 using namespace pfsi;
@@ -141,4 +142,33 @@ TEST(FluidCase, DamBreakFrontFollowsMartinMoyce) {
   // The peer code leads by about 14 % on average (issue 3): do at least as well.
   EXPECT_LT(std::abs(meanDeviation), 0.14);
   RecordProperty("mean_front_deviation", std::to_string(meanDeviation));
+}
+
+TEST(FluidCase, DamBreakNodeCountStaysBoundedPastFarWallImpact) {
+  // Node-addition runaway (docs/fluid-remeshing.md "Node addition"): with a triangle-area rule alone the classic
+  // dam break went from 1,041 to 5,306 particles by 1.09 s at h = L/20. Here h = L/10 (200 fluid particles at
+  // the start, N/(A/h^2) = 0.99) to 0.6 s, past the surge's impact on the far wall (0.26 s) and its run-up:
+  // the number of fluid particles must stay below 1.6 A(t)/h^2 at every step (density cap: a node is added only
+  // where the mean nodal area exceeds 1.25 h^2; thin splash sheets, whose surface nodes carry half a star, keep the
+  // ratio above 1). Measured, conserve_area off: largest 1.49 (the triangle-area rule alone: 1.73, at 0.57 s).
+  Json scene = loadCase("dam_break_rigid.json");
+  const double L = 0.146, h = L / 10;
+  scene["fluid"]["bodies"][0]["h"] = h;
+  scene["time"]["end"] = 0.6;
+  scene["time"]["output_interval"] = 0.0;
+  scene["fluid"]["remesh"]["conserve_area"] = false;  // the density cap alone must bound the count
+  Particles start;
+  buildParticles(readFluidScene(scene).geometry, start);
+  int walls = 0;
+  for (std::size_t i = 0; i < start.size(); ++i) walls += start.isWall(i);
+  const RunOutput run = runCase(scene, "dam_break_nodes");
+  ASSERT_EQ(run.exitCode, 0);
+  const std::vector<double>& particles = run.history.at("particles");
+  const std::vector<double>& area = run.history.at("fluid_area");
+  ASSERT_GT(particles.size(), 500u);
+  double largest = 0;
+  for (std::size_t k = 0; k < particles.size(); ++k) largest = std::max(largest, (particles[k] - walls) / (area[k] / (h * h)));
+  EXPECT_LT(largest, 1.6);
+  RecordProperty("largest_nodes_per_area_over_h2", std::to_string(largest));
+  std::printf("dam break h = L/10 to 0.6 s: largest fluid nodes / (A / h^2) = %.3f\n", largest);
 }

@@ -126,14 +126,14 @@ TEST(Remesher, VortexStirredBlockWithAddRemoveDoesNotDrift) {
     removed += stats.removed;
     worst = std::max(worst, std::abs(meshArea(p, mesh) / area0 - 1.0));
   }
-  // Measured (docs/fluid-remeshing.md): exact area for ~100 cycles, then a final drift of -0.6 % after 300 cycles
-  // (each node has travelled ~30 h) with transient one-cycle dips up to ~3 %; the bar is a drift < 1 %.
+  // Measured (docs/fluid-remeshing.md): a final drift of -0.37 % after 300 cycles (each node has travelled ~30 h)
+  // with transient one-cycle dips up to 1.7 %; the bar is a drift < 1 %.
   EXPECT_NEAR(meshArea(p, mesh) / area0, 1.0, 0.01);
   EXPECT_LT(worst, 0.04);
   EXPECT_GT(added, 0);  // the test exercised addition and removal
   EXPECT_GT(removed, 0);
-  // Nodes accumulate where the flow converges along the surface (removal is stricter there): bounded growth.
-  EXPECT_LT(double(p.size()) / double(n0), 1.8);
+  // Measured 325 -> 392 nodes (+21 %; the triangle-area rule alone gave 527, +62 %): bounded growth.
+  EXPECT_LT(double(p.size()) / double(n0), 1.3);
   std::printf("vortex: worst area error %.3g %%, added %d removed %d, nodes %zu -> %zu\n", 100 * worst, added,
               removed, n0, p.size());
 }
@@ -289,9 +289,11 @@ TEST(Remesher, FluidNodesAreKeptOffWallParticlesAndSegments) {
   for (std::size_t i = 0; i < walls; ++i) EXPECT_TRUE(p.isWall(i));
 }
 
-TEST(Remesher, AddsCentroidNodesWithAveragedValuesAwayFromSurface) {
-  // Lattice of spacing 1.2 h: every triangle has area 0.72 h^2 > 0.6 h^2; nodes are added at the centroids of
-  // the triangles with no free-surface vertex, with p averaged (p = x is linear, so p_new = x_new exactly).
+TEST(Remesher, AddsNodesWhereDilutedWithLinearValuesAwayFromSurface) {
+  // Lattice of spacing 1.2 h: interior nodal area 1.44 h^2 > zeta h^2 = 1.25 h^2 (diluted), triangles 0.72 h^2 >
+  // 0.6 h^2. Each right triangle's circumcentre is the centre of its lattice square (0.85 h from the corners): new
+  // nodes go there, at most one per vertex per step, never in a triangle with a free-surface vertex, with p and v
+  // interpolated linearly (p = x is linear, so p_new = x_new exactly).
   const double h = 0.01, s = 1.2 * h;
   const int n = 6;
   Particles p;
@@ -299,23 +301,64 @@ TEST(Remesher, AddsCentroidNodesWithAveragedValuesAwayFromSurface) {
     for (int i = 0; i <= n; ++i) p.add({s * i, s * j}, {1.0, 2.0}, s * i, NodeKind::Fluid, -1, 3, h, j * (n + 1) + i);
   FluidMesh mesh;
   remesh(p, mesh, noAddRemove());
-  int interior = 0;
-  for (const auto& t : mesh.triangles)
-    interior += !(mesh.freeSurface[t[0]] || mesh.freeSurface[t[1]] || mesh.freeSurface[t[2]]);
   const std::size_t before = p.size();
   const RemeshStats stats = remesh(p, mesh, RemeshSettings{});
-  EXPECT_EQ(stats.added, interior);
+  EXPECT_GT(stats.added, 0);
   EXPECT_EQ(stats.removed, 0);
-  ASSERT_EQ(p.size(), before + interior);
+  ASSERT_EQ(p.size(), before + stats.added);
   std::set<std::int64_t> tags(p.tag.begin(), p.tag.end());
   EXPECT_EQ(tags.size(), p.size());
+  std::set<std::pair<int, int>> squares;
   for (std::size_t i = before; i < p.size(); ++i) {
+    const double cx = p.x[i].x() / s - 0.5, cy = p.x[i].y() / s - 0.5;  // integer at a square centre
+    EXPECT_NEAR(cx, std::round(cx), 1e-9);
+    EXPECT_NEAR(cy, std::round(cy), 1e-9);
+    EXPECT_GE(std::round(cx), 1);  // not in a square touching the free surface (its triangles have a surface vertex)
+    EXPECT_LE(std::round(cx), n - 2);
+    EXPECT_GE(std::round(cy), 1);
+    EXPECT_LE(std::round(cy), n - 2);
+    EXPECT_TRUE(squares.insert({int(std::round(cx)), int(std::round(cy))}).second) << "two nodes in one square";
     EXPECT_NEAR(p.p[i], p.x[i].x(), 1e-12);
+    EXPECT_NEAR(p.v[i].x(), 1.0, 1e-12);
     EXPECT_NEAR(p.v[i].y(), 2.0, 1e-12);
     EXPECT_EQ(p.bodyId[i], 3);
     EXPECT_TRUE(mesh.inMesh[i]);
   }
   EXPECT_NEAR(meshArea(p, mesh), n * n * s * s, 1e-12);
+}
+
+TEST(Remesher, NodeCountStaysBoundedUnderRandomStirring) {
+  // Interior nodes of a block random-walk (0.15 h per cycle, kept 0.3 h inside the block, boundary nodes fixed):
+  // the density does not change on average, but the Delaunay triangles of a disordered set are often > 0.6 h^2,
+  // which with a triangle-area rule alone (the previous version) added nodes every cycle: 231 -> 307 nodes in 200
+  // cycles, largest 328 (+42 %, measured); now 231 -> 250, largest 256 (+11 %). With the density cap (mean nodal area > 1.25 h^2 to add, new nodes >= 0.5 h from all) the count
+  // must stay within 20 % of the start, and the area stays exact (interior re-triangulation only).
+  const int nx = 20, ny = 10;
+  const double h = 0.01, width = nx * h, height = ny * h;
+  Particles p;
+  addLattice(p, nx, ny, h, {0, 0});
+  FluidMesh mesh;
+  RemeshSettings settings;
+  remesh(p, mesh, settings);
+  const std::size_t n0 = p.size();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.15 * h, 0.15 * h);
+  std::size_t largest = n0;
+  for (int cycle = 0; cycle < 200; ++cycle) {
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      Vec2& x = p.x[i];
+      const bool boundary = x.x() < 1e-9 || x.y() < 1e-9 || x.x() > width - 1e-9 || x.y() > height - 1e-9;
+      if (boundary) continue;
+      x += Vec2(u(rng), u(rng));
+      x = x.cwiseMax(Vec2(0.3 * h, 0.3 * h)).cwiseMin(Vec2(width - 0.3 * h, height - 0.3 * h));
+    }
+    remesh(p, mesh, settings);
+    largest = std::max(largest, p.size());
+  }
+  std::printf("random stirring: nodes %zu -> %zu (largest %zu), area error %.3g %%\n", n0, p.size(), largest,
+              100 * (meshArea(p, mesh) / (width * height) - 1));
+  EXPECT_LT(double(largest) / double(n0), 1.20);
+  EXPECT_NEAR(meshArea(p, mesh) / (width * height), 1.0, 1e-3);
 }
 
 TEST(Remesher, DropsFluidOutsideDomainOrNotFinite) {
