@@ -109,11 +109,10 @@ TEST(FluidCase, PseudoBirdImpulseEqualsItsMomentum) {
     for (double x : values) ASSERT_TRUE(std::isfinite(x)) << column;
 }
 
-// Known failure (docs/fluid.md "Mass"): the coarse bird gains area, all of it now by remeshing (the weak free-surface
-// pressure makes the solver's share exactly 0, was +6.0 % with the strong p = 0): measured +14.7 % at h = R/5 by
-// 4 ms, largest +25.4 % at 1.8 ms (strong: +15.3 %, largest +17.1 %). The remeshing budget is in
-// docs/fluid-remeshing.md "Where the area of the coarse bird comes from". Checks the uncorrected default (no
-// volume_correction).
+// Known failure (docs/fluid.md "Mass", docs/fluid-remeshing.md "Long runs"): with the weak free-surface pressure
+// the solver part is gone; remeshing still makes the area (contacts at the plate and in the sheet): measured
+// +7.9 % at h = R/5 by 4 ms, largest 21.8 % (2026-12-13). The remesh option conserve_area gives -0.9 % but loses
+// 10 % of the impulse (the area it removes flies at 100 m/s), so the bird case keeps it off.
 TEST(FluidCase, DISABLED_PseudoBirdMassDriftBelowOnePercent) {
   const RunOutput run = runCase(loadCase("bird_rigid_plate_coarse.json"), "bird_mass");
   ASSERT_EQ(run.exitCode, 0);
@@ -150,7 +149,8 @@ TEST(FluidCase, DamBreakNodeCountStaysBoundedPastFarWallImpact) {
   // the start, N/(A/h^2) = 0.99) to 0.6 s, past the surge's impact on the far wall (0.26 s) and its run-up:
   // the number of fluid particles must stay below 1.6 A(t)/h^2 at every step (density cap: a node is added only
   // where the mean nodal area exceeds 1.25 h^2; thin splash sheets, whose surface nodes carry half a star, keep the
-  // ratio above 1). Measured, conserve_area off: largest 1.49 (the triangle-area rule alone: 1.73, at 0.57 s).
+  // ratio above 1). Measured, conserve_area off: largest 1.28 (1.49 with the strong p = 0 solver; the
+  // triangle-area rule alone, strong p = 0: 1.73, at 0.57 s).
   Json scene = loadCase("dam_break_rigid.json");
   const double L = 0.146, h = L / 10;
   scene["fluid"]["bodies"][0]["h"] = h;
