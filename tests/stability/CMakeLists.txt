@@ -21,6 +21,6 @@ set_tests_properties(stability.grazing_15 PROPERTIES DISABLED TRUE)    # mass ma
 set_tests_properties(stability.leading_edge PROPERTIES DISABLED TRUE)  # mass max +27.9 %
 set_tests_properties(stability.coarse_bird PROPERTIES DISABLED TRUE)   # mass max +25.4 %
 set_tests_properties(stability.large_dt PROPERTIES DISABLED TRUE)      # mass max +10.6 % (7 inverted-element cuts recovered)
-# Does not complete since the weak free-surface pressure (main 96a2bea): step 1 inverts solid elements, then the
-# coupling does not converge down to dt_min (exit 3). Before: completed, converged, mass +4.6 %.
+# Completes again with the mortar mapping and the "decrease" line search (200 steps, coupling converged, max 11
+# iterations, 101 s; 2026-12-17 main 741d464): fails only on the mass, max +5.91 %.
 set_tests_properties(stability.thin_panel PROPERTIES DISABLED TRUE)
