@@ -76,7 +76,8 @@ void readRemesh(const JsonView& fluid, FluidScene& s) {
   auto remesh = fluid.optionalObject("remesh");
   if (!remesh) return;
   remesh->allowOnly({"add_area_factor", "remove_distance_factor", "wall_distance_factor", "add_remove", "domain",
-                     "add_density_factor", "add_distance_factor", "domain_memory", "conserve_area"});
+                     "add_density_factor", "add_distance_factor", "domain_memory", "conserve_area",
+                     "contact_alpha", "contact_distance_factor", "contact_closing_factor"});
   s.remesh.addAreaFactor = remesh->number("add_area_factor", s.remesh.addAreaFactor, Range::open(0, 10));
   s.remesh.removeDistanceFactor =
       remesh->number("remove_distance_factor", s.remesh.removeDistanceFactor, Range::open(0, 1));
@@ -84,6 +85,11 @@ void readRemesh(const JsonView& fluid, FluidScene& s) {
   s.remesh.addRemoveNodes = remesh->boolean("add_remove", s.remesh.addRemoveNodes);
   s.remesh.addDensityFactor = remesh->number("add_density_factor", s.remesh.addDensityFactor, Range::open(0, 10));
   s.remesh.addDistanceFactor = remesh->number("add_distance_factor", s.remesh.addDistanceFactor, Range::open(0, 2));
+  s.remesh.contactAlpha = remesh->number("contact_alpha", s.remesh.contactAlpha, Range::open(0, 3));
+  s.remesh.contactDistanceFactor =
+      remesh->number("contact_distance_factor", s.remesh.contactDistanceFactor, Range::closed(0, 2));
+  s.remesh.contactClosingFactor =
+      remesh->number("contact_closing_factor", s.remesh.contactClosingFactor, Range::closed(0, 10));
   s.remesh.domainMemory = remesh->boolean("domain_memory", s.remesh.domainMemory);
   s.remesh.conserveArea = remesh->boolean("conserve_area", s.remesh.conserveArea);
   if (auto domain = remesh->optionalObject("domain")) {

@@ -25,7 +25,7 @@ StepReport FluidSimulation::attemptStep(double dt) {
   report.dt = dt;
   const State start = m_state;
   const double areaBefore = meshArea(m_state.particles, m_state.mesh);
-  report.remeshStats = remesh(m_state.particles, m_state.mesh, m_scene.remesh);
+  report.remeshStats = remesh(m_state.particles, m_state.mesh, m_scene.remesh, dt);
   const double areaRemeshed = meshArea(m_state.particles, m_state.mesh);
   const PspgStepResult result = m_solver.step(m_state.particles, m_state.mesh, m_bodies, m_scene.solver, dt);
   report.status = result.status;

@@ -396,6 +396,25 @@ int flagTooClose(const Particles& particles, const std::vector<bool>& surface, c
   return removed;
 }
 
+/// Altitude of the triangle (a, b, c) over its longest edge: the width of the air it spans (0 when degenerate).
+double altitudeOverLongestEdge(const Vec2& a, const Vec2& b, const Vec2& c) {
+  const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+  return longest > 0 ? 2.0 * std::abs(signedArea(a, b, c)) / longest : 0.0;
+}
+
+/// Gap of a candidate contact face (RemeshSettings::contactDistanceFactor): its altitude over its longest edge,
+/// now or at the positions x + lookahead v the nodes reach over the coming step, whichever is smaller (0 when
+/// the face would invert: the nodes cross). An opening face has no credit.
+double contactGap(const Particles& particles, int a, int b, int c, double lookahead) {
+  const Vec2 &xa = particles.x[a], &xb = particles.x[b], &xc = particles.x[c];
+  const double now = altitudeOverLongestEdge(xa, xb, xc);
+  if (!(lookahead > 0)) return now;
+  const Vec2 ya = xa + lookahead * particles.v[a], yb = xb + lookahead * particles.v[b],
+             yc = xc + lookahead * particles.v[c];
+  if (signedArea(xa, xb, xc) * signedArea(ya, yb, yc) <= 0) return 0.0;
+  return std::min(now, altitudeOverLongestEdge(ya, yb, yc));
+}
+
 /// Alpha shape on the triangulation: keep finite faces with circumradius <= alpha * h_e that are not
 /// wall-wall-wall. A face joining three nodes that were all exposed in the previous mesh (on the free surface or
 /// in no triangle: surface and flying fluid nodes, surface and dry wall nodes), and that was not a triangle of the previous mesh, is a new connection
@@ -409,7 +428,7 @@ int flagTooClose(const Particles& particles, const std::vector<bool>& surface, c
 int extractMesh(const Particles& particles, Delaunay& dt, const RemeshSettings& settings,
                 const std::vector<bool>& previousSurface,
                 const std::vector<std::array<std::int64_t, 3>>& previousSurfaceTriangles,
-                const PreviousDomain& previousDomain, FluidMesh& mesh, RemeshStats& stats) {
+                const PreviousDomain& previousDomain, FluidMesh& mesh, RemeshStats& stats, double stepDt) {
   enum : int { WallOnly = -1, Rejected = 0, Kept = 1, Filled = 2 };
   const std::size_t n = particles.size();
   mesh.clear();
@@ -440,6 +459,13 @@ int extractMesh(const Particles& particles, Delaunay& dt, const RemeshSettings& 
             if (particles.isWall(a) || particles.isWall(b) || particles.isWall(c)) stats.contactAreaWall += area;
           }
         }
+      } else if (allExposed && settings.contactDistanceFactor > 0 &&
+                 !std::binary_search(previousSurfaceTriangles.begin(), previousSurfaceTriangles.end(),
+                                     tagKey(particles, a, b, c))) {
+        limit = contactGap(particles, a, b, c, settings.contactClosingFactor * stepDt) <=
+                        settings.contactDistanceFactor * he
+                    ? settings.alpha
+                    : 0.0;
       } else if (allExposed && radius > settings.contactAlpha * he &&
                  !std::binary_search(previousSurfaceTriangles.begin(), previousSurfaceTriangles.end(),
                                      tagKey(particles, a, b, c))) {
@@ -542,7 +568,7 @@ double meshArea(const Particles& particles, const FluidMesh& mesh) {
   return area;
 }
 
-RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& settings) {
+RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& settings, double dt) {
   Workspace& ws = t_workspace;
   RemeshStats stats;
 
@@ -591,7 +617,7 @@ RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& 
 
   start = std::chrono::steady_clock::now();
   stats.voidsFilled = extractMesh(particles, ws.triangulation, settings, ws.surface, ws.surfaceTriangles,
-                                  ws.previousDomain, mesh, stats);
+                                  ws.previousDomain, mesh, stats, dt);
   stats.alphaShapeSeconds = secondsSince(start);
   stats.areaUncorrected = meshArea(particles, mesh);
   if (settings.conserveArea && haveMesh && stats.areaBefore > 0) {

@@ -25,6 +25,13 @@ struct RemeshSettings {
   double addEdgeFactor = 1.5;       ///< add a node at the midpoint of a fluid-fluid surface edge longer than factor * h
   double removeDistanceFactor = 0.4;///< of two fluid nodes closer than factor * h, remove one (half at the surface)
   double wallDistanceFactor = 0.25; ///< remove a fluid node closer than factor * h to a wall particle or segment
+  /// Contact by gap (0 = off: contactAlpha decides): a new face joining three previously exposed nodes is kept
+  /// only when its gap — altitude over its longest edge, minus what its apex closes in contactClosingFactor * dt at
+  /// the current velocities — is <= factor * h (docs/fluid-remeshing.md "Contact by gap"). Bounds the air a contact
+  /// meshes as fluid to about factor * h^2 per face, and closes the contact of a node that will reach the wall
+  /// within the step before the wall-distance removal takes it (momentum kept).
+  double contactDistanceFactor = 0;
+  double contactClosingFactor = 1.0;
   bool domainMemory = false;        ///< a new face at the surface is fluid only if its centroid was (else contact rule)
   bool addRemoveNodes = true;
   /// Conservative redistribution (off by default): after remeshing, move the boundary fluid nodes along the area
@@ -52,12 +59,13 @@ struct RemeshStats {
   double areaCorrection = 0;        ///< area change applied by the conserveArea correction (0 when off), m^2
 };
 
-/// Remesh in place: may add and remove fluid particles (never wall particles), rebuilds `mesh`.
+/// Remesh in place: may add and remove fluid particles (never wall particles), rebuilds `mesh`. `dt` is the coming
+/// step (contact by gap looks ahead over it; 0: no look-ahead).
 /// `mesh` on entry is the previous step's mesh (used for node addition and for the free-surface flags of node
 /// removal) when its flags match particles.size(); otherwise those steps use no mesh information.
 /// Robust to coincident (a merged duplicate is left out of the mesh: inMesh false), collinear (no triangles)
 /// and very close particles.
-RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& settings);
+RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& settings, double dt = 0);
 
 /// Circumradius of the triangle (a, b, c): R = |ab| |bc| |ca| / (4 A); +infinity for a degenerate triangle.
 double circumradius(const Vec2& a, const Vec2& b, const Vec2& c);

@@ -119,6 +119,26 @@ TEST(FluidCase, DISABLED_PseudoBirdMassDriftBelowOnePercent) {
   EXPECT_LT(std::abs(run.summary["metrics"]["mass_drift"].get<double>()), 0.01);
 }
 
+TEST(FluidCase, PseudoBirdContactByGapKeepsMomentumAndCutsThePeakDrift) {
+  // remesh.contact_distance_factor 0.2 with wall_distance_factor 0.1 (docs/fluid-remeshing.md "Contact by gap"),
+  // h = R/5. Momentum balance: wall impulse = initial momentum - final momentum (y): the remeshing neither creates
+  // nor destroys momentum. As committed (contact_alpha) it creates +2.5 % and the largest area drift is 21.8 %;
+  // with contact by gap: balance -1.2 %, largest drift 13.3 %, final +6.2 % (measured 2026-12-17; R/10: +0.13 %,
+  // 9.5 %, +5.5 % against +3.0 %, 17.9 %, +9.4 %). The mass bar (< 1 %) is not met: see the disabled test below.
+  Json scene = loadCase("bird_rigid_plate_coarse.json");
+  scene["fluid"]["remesh"]["contact_distance_factor"] = 0.2;
+  scene["fluid"]["remesh"]["wall_distance_factor"] = 0.1;
+  scene["time"]["output_interval"] = 0.0;
+  const RunOutput run = runCase(scene, "bird_gap");
+  ASSERT_EQ(run.exitCode, 0);
+  const Json& m = run.summary["metrics"];
+  const double momentum = m["fluid_momentum_initial"].get<double>();
+  const double finalMomentum = -run.history.at("momentum_y").back();  // the bird flies in -y
+  EXPECT_NEAR(m["wall_impulse"].get<double>() + finalMomentum, momentum, 0.015 * momentum);
+  EXPECT_NEAR(m["wall_impulse"].get<double>(), momentum, 0.03 * momentum);
+  EXPECT_LT(m["area_drift_max"].get<double>(), 0.16);
+}
+
 TEST(FluidCase, DamBreakFrontFollowsMartinMoyce) {
   // Martin & Moyce (1952), column height 2L: surge front Z = x/L against T = t sqrt(2 g / L) (the points used by
   // Koshizuka & Oka 1996 and most PFEM/SPH papers; docs/validation-fluid.md).

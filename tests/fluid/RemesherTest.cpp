@@ -210,6 +210,41 @@ TEST(Remesher, NewSurfaceContactsNeedTheStricterContactAlpha) {
   }
 }
 
+TEST(Remesher, ContactByGapMergesOnlyAcrossASmallOrClosingGap) {
+  // The same two blocks meshed apart, then brought to a gap g, with contact by gap (contactDistanceFactor c): a
+  // bridging right triangle (legs h, g) has the gap g h / sqrt(h^2 + g^2) over its hypotenuse, so at rest the
+  // blocks merge only for g <= c h / sqrt(1 - c^2) (0.204 h at c = 0.2) instead of 1.25 h. With the right block
+  // approaching at u, the gap is that of the positions reached over the coming step, g - u dt: g = 0.6 h with
+  // u dt = 0.5 h merges (0.1 h <= 0.204 h), with u dt = 0.2 h does not (0.4 h); the block moving away does not.
+  const double h = 0.01;
+  const int n = 10;
+  RemeshSettings settings = noAddRemove();
+  settings.contactDistanceFactor = 0.2;
+  const double critical = h * 0.2 / std::sqrt(1 - 0.04);
+  const double blocks = 2 * n * n * h * h;
+  struct Variant {
+    double gap, speed, dt;
+    bool merges;
+  };
+  for (const Variant& c : {Variant{0.9 * critical, 0, 0, true}, Variant{1.1 * critical, 0, 0, false},
+                           Variant{0.6 * h, -1.0, 0.5 * h, true}, Variant{0.6 * h, +1.0, 0.5 * h, false},
+                           Variant{0.6 * h, -1.0, 0.2 * h, false}}) {
+    Particles p;
+    addLattice(p, n, n, h, {0, 0});
+    const std::size_t left = p.size();
+    addLattice(p, n, n, h, {n * h + 4 * h, 0});
+    FluidMesh mesh;
+    remesh(p, mesh, settings);
+    for (std::size_t i = left; i < p.size(); ++i) {
+      p.x[i].x() -= 4 * h - c.gap;
+      p.v[i] = Vec2(c.speed, 0);
+    }
+    remesh(p, mesh, settings, c.dt);
+    EXPECT_NEAR(meshArea(p, mesh), c.merges ? blocks + c.gap * n * h : blocks, 1e-12)
+        << "gap " << c.gap / h << " h, speed " << c.speed << ", u dt " << c.speed * c.dt / h << " h";
+  }
+}
+
 TEST(Remesher, CoincidentParticlesAreMergedOrRemovedWithoutLoss) {
   const double h = 0.01;
   Particles p;
