@@ -40,6 +40,14 @@ StepReport FluidSimulation::attemptStep(double dt) {
   report.areaChangeSolver = meshArea(m_state.particles, m_state.mesh) - areaRemeshed;
   m_state.time += dt;
   m_state.wallReactions = result.wallReactions;
+  // Nodes the remeshing removed at a wall hand it their momentum over this step (Remesher: WallAbsorption).
+  for (const WallAbsorption& w : report.remeshStats.absorbed) {
+    if (w.wallParticle < 0 || w.body < 0 || static_cast<std::size_t>(w.wallParticle) >= m_state.wallReactions.size())
+      continue;
+    const Vec2 force = m_bodies[static_cast<std::size_t>(w.body)].density * w.areaVelocity / dt;
+    m_state.wallReactions[static_cast<std::size_t>(w.wallParticle)] += force;
+    report.absorbedImpulse += dt * force;
+  }
   report.viscousDissipation = result.viscousDissipation;
   // Work by the fluid on the walls: the nodal reactions F_{n+1} times the wall particles' displacement over the
   // step (the velocity prescribed over the step times dt; zero for fixed walls).

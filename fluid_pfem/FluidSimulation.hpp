@@ -26,6 +26,7 @@ struct StepReport {
   double viscousDissipation = 0;  ///< dt sum_e A_e 2 mu eps:eps at the end of the step, J/m
   double wallWork = 0;       ///< work done BY the fluid ON all walls over the step, sum_a F_a . (x_{n+1} - x_n)_a, J/m
   double interfaceWork = 0;  ///< the same over the interface walls only, J/m
+  Vec2 absorbedImpulse{0, 0};  ///< momentum of the nodes removed at walls, added to the wall reactions, N s/m
 };
 
 class FluidSimulation {

@@ -345,9 +345,14 @@ int flagOutside(const Particles& particles, const RemeshSettings& settings, std:
 
 /// Node removal: of two fluid nodes closer than gamma * (h_i + h_j) / 2 (gamma halved when one of them is exposed:
 /// on the free surface or flying) remove one, the interior one first; remove fluid nodes closer than gamma_w * h_i
-/// to a wall particle or a wall segment. Returns the number removed.
+/// to a wall particle or a wall segment. A node removed at a wall is absorbed by it: its momentum relative to the
+/// wall, (nodal area on the previous mesh) x (v - v_wall), is handed to the wall particle (split between a
+/// segment's two ends by the position of the closest point) in `absorbed`, so that it reaches the wall as an impulse
+/// instead of vanishing (a node that was in no triangle has no nodal area and carries nothing). Returns the number
+/// removed.
 int flagTooClose(const Particles& particles, const std::vector<bool>& surface, const RemeshSettings& settings,
-                 PointGrid& grid, std::vector<bool>& remove) {
+                 PointGrid& grid, std::vector<bool>& remove, const std::vector<double>& nodeArea,
+                 std::vector<WallAbsorption>& absorbed) {
   const std::size_t n = particles.size();
   double hMax = 0;
   for (double hi : particles.h) hMax = std::max(hMax, hi);
@@ -356,6 +361,12 @@ int flagTooClose(const Particles& particles, const std::vector<bool>& surface, c
   if (!(reach > 0)) return 0;
   grid.build(particles.x, reach);
   int removed = 0;
+  const auto absorb = [&](std::size_t node, std::size_t wall, double share) {
+    const double area = node < nodeArea.size() ? nodeArea[node] : 0.0;
+    if (area > 0 && share > 0)
+      absorbed.push_back({static_cast<int>(wall), particles.bodyId[node],
+                          share * area * (particles.v[node] - particles.vStep[wall])});
+  };
   const Vec2 pad(reach, reach);
   for (std::size_t i = 0; i < n; ++i) {
     if (particles.isWall(i) || remove[i]) continue;
@@ -368,6 +379,7 @@ int flagTooClose(const Particles& particles, const std::vector<bool>& surface, c
         if (d < gammaWall * particles.h[i]) {
           remove[i] = true;
           ++removed;
+          absorb(i, uj, 1.0);
         }
         return;
       }
@@ -390,6 +402,10 @@ int flagTooClose(const Particles& particles, const std::vector<bool>& surface, c
       if (pointSegmentDistance(particles.x[uk], a, b) < gammaWall * particles.h[uk]) {
         remove[uk] = true;
         ++removed;
+        const Vec2 ab = b - a;
+        const double s = std::clamp((particles.x[uk] - a).dot(ab) / std::max(ab.squaredNorm(), 1e-300), 0.0, 1.0);
+        absorb(uk, j, 1.0 - s);
+        absorb(uk, j + 1, s);
       }
     });
   }
@@ -449,10 +465,19 @@ int extractMesh(const Particles& particles, Delaunay& dt, const RemeshSettings& 
       const bool allExposed = previousSurface[a] && previousSurface[b] && previousSurface[c];
       if (!previousDomain.empty()) {
         // Domain memory: a face next to the previous surface is fluid if its centroid was fluid; outside the
-        // previous domain only a contact (three previously exposed nodes) under contactAlpha.
+        // previous domain only a contact (three previously exposed nodes) under contactAlpha, or by gap when
+        // contactDistanceFactor > 0.
         const Vec2 centroid = (particles.x[a] + particles.x[b] + particles.x[c]) / 3.0;
         if (!previousDomain.contains(centroid)) {
-          limit = allExposed ? settings.contactAlpha : 0.0;
+          if (!allExposed)
+            limit = 0.0;
+          else if (settings.contactDistanceFactor > 0)
+            limit = contactGap(particles, a, b, c, settings.contactClosingFactor * stepDt) <=
+                            settings.contactDistanceFactor * he
+                        ? settings.alpha
+                        : 0.0;
+          else
+            limit = settings.contactAlpha;
           if (radius <= limit * he) {
             const double area = std::abs(signedArea(particles.x[a], particles.x[b], particles.x[c]));
             stats.contactArea += area;
@@ -584,6 +609,7 @@ RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& 
     ws.previousDomain.build(particles, mesh, hMax);
   }
   std::pair<int, int> added{0, 0};
+  ws.nodeArea.clear();
   if (settings.addRemoveNodes && haveMesh) added = addNodes(particles, mesh, settings, ws);
   stats.added = added.first + added.second;
   const std::size_t n = particles.size();
@@ -593,8 +619,15 @@ RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& 
   std::fill(ws.surface.end() - added.second, ws.surface.end(), true);  // midpoints of surface edges
   ws.remove.assign(n, false);
   stats.droppedOutside = flagOutside(particles, settings, ws.remove);
-  if (settings.addRemoveNodes) stats.removed = flagTooClose(particles, ws.surface, settings, ws.grid, ws.remove);
+  if (settings.addRemoveNodes) stats.removed = flagTooClose(particles, ws.surface, settings, ws.grid, ws.remove, ws.nodeArea, stats.absorbed);
   if (stats.removed + stats.droppedOutside > 0) {
+    if (!stats.absorbed.empty()) {
+      std::vector<int> newIndex(n, -1);
+      int next = 0;
+      for (std::size_t i = 0; i < n; ++i)
+        if (!ws.remove[i]) newIndex[i] = next++;
+      for (WallAbsorption& w : stats.absorbed) w.wallParticle = newIndex[w.wallParticle];
+    }
     particles.erase(ws.remove);
     std::size_t kept = 0;
     for (std::size_t i = 0; i < n; ++i)

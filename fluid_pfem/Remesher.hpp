@@ -26,10 +26,10 @@ struct RemeshSettings {
   double removeDistanceFactor = 0.4;///< of two fluid nodes closer than factor * h, remove one (half at the surface)
   double wallDistanceFactor = 0.25; ///< remove a fluid node closer than factor * h to a wall particle or segment
   /// Contact by gap (0 = off: contactAlpha decides): a new face joining three previously exposed nodes is kept
-  /// only when its gap — altitude over its longest edge, minus what its apex closes in contactClosingFactor * dt at
-  /// the current velocities — is <= factor * h (docs/fluid-remeshing.md "Contact by gap"). Bounds the air a contact
-  /// meshes as fluid to about factor * h^2 per face, and closes the contact of a node that will reach the wall
-  /// within the step before the wall-distance removal takes it (momentum kept).
+  /// only when its gap — altitude over its longest edge, now or at the positions reached in contactClosingFactor * dt
+  /// at the current velocities, whichever is smaller — is <= factor * h (docs/fluid-remeshing.md "Contact by
+  /// gap"). Bounds the air a contact meshes as fluid to about factor * h^2 per face, and closes the contact of a
+  /// node that will reach the wall within the step before the wall-distance removal takes it.
   double contactDistanceFactor = 0;
   double contactClosingFactor = 1.0;
   bool domainMemory = false;        ///< a new face at the surface is fluid only if its centroid was (else contact rule)
@@ -40,6 +40,13 @@ struct RemeshSettings {
   bool conserveArea = false;
   Vec2 domainMin{-1e30, -1e30};     ///< particles leaving this box are dropped
   Vec2 domainMax{1e30, 1e30};
+};
+
+/// Momentum a wall particle absorbs from a fluid node removed at it (per unit density: area x relative velocity).
+struct WallAbsorption {
+  int wallParticle = -1;  ///< index after remeshing
+  int body = -1;          ///< fluid body of the removed node (its density)
+  Vec2 areaVelocity{0, 0};///< nodal area x (v - v_wall), m^3/s per metre of depth
 };
 
 struct RemeshStats {
@@ -57,6 +64,7 @@ struct RemeshStats {
   double filledArea = 0;            ///< area of the filled one-element voids
   double areaUncorrected = 0;       ///< mesh area after remeshing, before the conserveArea correction, m^2
   double areaCorrection = 0;        ///< area change applied by the conserveArea correction (0 when off), m^2
+  std::vector<WallAbsorption> absorbed;  ///< momentum of the fluid nodes removed at walls, for the wall reactions
 };
 
 /// Remesh in place: may add and remove fluid particles (never wall particles), rebuilds `mesh`. `dt` is the coming

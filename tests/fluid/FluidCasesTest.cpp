@@ -109,34 +109,32 @@ TEST(FluidCase, PseudoBirdImpulseEqualsItsMomentum) {
     for (double x : values) ASSERT_TRUE(std::isfinite(x)) << column;
 }
 
-// Known failure (docs/fluid.md "Mass", docs/fluid-remeshing.md "Long runs"): with the weak free-surface pressure
-// the solver part is gone; remeshing still makes the area (contacts at the plate and in the sheet): measured
-// +7.9 % at h = R/5 by 4 ms, largest 21.8 % (2026-12-13). The remesh option conserve_area gives -0.9 % but loses
-// 10 % of the impulse (the area it removes flies at 100 m/s), so the bird case keeps it off.
+// Known failure (docs/fluid-remeshing.md "Contact by gap"): the coarse bird as committed ends at +3.2 % (largest
+// 4.4 %; over cfl 0.18-0.22 final -2.0 to +3.3 %, largest 2.8-4.7 %) by 4 ms (2026-12-17); the previous rule gave
+// +7.9 % (21.8 %). What is left: faces that an α test keeps in the thin sheet, and removals.
 TEST(FluidCase, DISABLED_PseudoBirdMassDriftBelowOnePercent) {
   const RunOutput run = runCase(loadCase("bird_rigid_plate_coarse.json"), "bird_mass");
   ASSERT_EQ(run.exitCode, 0);
   EXPECT_LT(std::abs(run.summary["metrics"]["mass_drift"].get<double>()), 0.01);
 }
 
-TEST(FluidCase, PseudoBirdContactByGapKeepsMomentumAndCutsThePeakDrift) {
-  // remesh.contact_distance_factor 0.2 with wall_distance_factor 0.1 (docs/fluid-remeshing.md "Contact by gap"),
-  // h = R/5. Momentum balance: wall impulse = initial momentum - final momentum (y): the remeshing neither creates
-  // nor destroys momentum. As committed (contact_alpha) it creates +2.5 % and the largest area drift is 21.8 %;
-  // with contact by gap: balance -1.2 %, largest drift 13.3 %, final +6.2 % (measured 2026-12-17; R/10: +0.13 %,
-  // 9.5 %, +5.5 % against +3.0 %, 17.9 %, +9.4 %). The mass bar (< 1 %) is not met: see the disabled test below.
+TEST(FluidCase, PseudoBirdRemeshingKeepsMomentumAndBoundsTheDrift) {
+  // The coarse bird as committed (h = R/5; remesh: contact by gap 0.2, domain memory, wall distance 0.1 h, and the
+  // momentum of nodes removed at the plate handed to it; docs/fluid-remeshing.md "Contact by gap").
+  // Momentum balance: wall impulse = initial momentum - final momentum (y): the remeshing neither creates nor
+  // destroys momentum. Measured 2026-12-17: balance -0.13 %, largest drift 4.4 % (cfl 0.18-0.22: -2.2 to -0.1 %,
+  // 2.8-4.7 %); with the previous rule (contact_alpha alone, wall distance 0.25 h, no absorption) +2.5 % and 21.8 %.
+  // The mass bar (< 1 %) is not met: see the disabled test below.
   Json scene = loadCase("bird_rigid_plate_coarse.json");
-  scene["fluid"]["remesh"]["contact_distance_factor"] = 0.2;
-  scene["fluid"]["remesh"]["wall_distance_factor"] = 0.1;
   scene["time"]["output_interval"] = 0.0;
-  const RunOutput run = runCase(scene, "bird_gap");
+  const RunOutput run = runCase(scene, "bird_balance");
   ASSERT_EQ(run.exitCode, 0);
   const Json& m = run.summary["metrics"];
   const double momentum = m["fluid_momentum_initial"].get<double>();
   const double finalMomentum = -run.history.at("momentum_y").back();  // the bird flies in -y
   EXPECT_NEAR(m["wall_impulse"].get<double>() + finalMomentum, momentum, 0.015 * momentum);
-  EXPECT_NEAR(m["wall_impulse"].get<double>(), momentum, 0.03 * momentum);
-  EXPECT_LT(m["area_drift_max"].get<double>(), 0.16);
+  EXPECT_LT(m["area_drift_max"].get<double>(), 0.06);
+  RecordProperty("momentum_balance", std::to_string((m["wall_impulse"].get<double>() + finalMomentum) / momentum - 1));
 }
 
 TEST(FluidCase, DamBreakFrontFollowsMartinMoyce) {

@@ -193,7 +193,9 @@ TEST(Remesher, NewSurfaceContactsNeedTheStricterContactAlpha) {
   // g <= h sqrt(4 contactAlpha^2 - 1) (1.25 h at 0.8) instead of 2.18 h: surfaces merge only within ~h.
   const double h = 0.01;
   const int n = 10;
-  const RemeshSettings settings = noAddRemove();
+  RemeshSettings settings = noAddRemove();
+  settings.contactDistanceFactor = 0;  // the contact_alpha rule (contact by gap off)
+  settings.domainMemory = false;
   const double critical = h * std::sqrt(4 * settings.contactAlpha * settings.contactAlpha - 1);
   for (const double factor : {0.95, 1.05, 1.6}) {
     const double gap = factor * critical;
@@ -220,6 +222,7 @@ TEST(Remesher, ContactByGapMergesOnlyAcrossASmallOrClosingGap) {
   const int n = 10;
   RemeshSettings settings = noAddRemove();
   settings.contactDistanceFactor = 0.2;
+  settings.domainMemory = false;  // the faces are outside the previous domain either way: the same rule decides
   const double critical = h * 0.2 / std::sqrt(1 - 0.04);
   const double blocks = 2 * n * n * h * h;
   struct Variant {
@@ -322,6 +325,42 @@ TEST(Remesher, FluidNodesAreKeptOffWallParticlesAndSegments) {
   ASSERT_EQ(p.size(), walls + 1);
   EXPECT_EQ(p.tag.back(), 52);
   for (std::size_t i = 0; i < walls; ++i) EXPECT_TRUE(p.isWall(i));
+}
+
+TEST(Remesher, NodeRemovedAtAWallHandsItsMomentumToTheWall) {
+  // A 4 x 2 block resting on a floor (meshed once), then its bottom-middle node pushed to 0.05 h above the floor
+  // moving at (0.3, -2) m/s: the wall-distance removal takes it, and its momentum per unit density (its nodal area
+  // on the previous mesh, a third of its triangles' areas at the current positions, times v - v_wall) goes to the
+  // wall: split between the two wall particles of the segment below it by the position of the closest point
+  // (the wall particle right below gets all of it when the node is right above it).
+  const double h = 0.01;
+  Particles p;
+  addWall(p, {-0.02, 0}, {0.08, 0}, h, 0);
+  const std::size_t walls = p.size();
+  addLattice(p, 4, 2, h, {0, h});
+  FluidMesh mesh;
+  remesh(p, mesh, noAddRemove());
+  const std::size_t node = walls + 2;  // (0.02, h)
+  p.x[node] = Vec2(0.0225, 0.05 * h);
+  p.v[node] = Vec2(0.3, -2.0);
+  double nodalArea = 0;
+  for (const auto& t : mesh.triangles)
+    for (int k : t)
+      if (static_cast<std::size_t>(k) == node) nodalArea += std::abs(signedArea(p.x[t[0]], p.x[t[1]], p.x[t[2]])) / 3;
+  ASSERT_GT(nodalArea, 0);
+  const RemeshStats stats = remesh(p, mesh, RemeshSettings{});
+  EXPECT_GE(stats.removed, 1);
+  Vec2 total = Vec2::Zero();
+  for (const WallAbsorption& w : stats.absorbed) {
+    ASSERT_GE(w.wallParticle, 0);
+    ASSERT_LT(static_cast<std::size_t>(w.wallParticle), p.size());
+    EXPECT_TRUE(p.isWall(w.wallParticle));
+    EXPECT_NEAR(p.x[w.wallParticle].x(), 0.0225, h);  // one of the two particles under the node
+    total += w.areaVelocity;
+  }
+  // Removed once (by the particle test or by the segment test, not both).
+  EXPECT_NEAR(total.x(), nodalArea * 0.3, 1e-12);
+  EXPECT_NEAR(total.y(), nodalArea * -2.0, 1e-12);
 }
 
 TEST(Remesher, AddsNodesWhereDilutedWithLinearValuesAwayFromSurface) {

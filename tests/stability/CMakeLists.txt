@@ -12,15 +12,16 @@ pfsi_add_python_tests(SCRIPTS impact_300:stability grazing_15:stability leading_
                       coarse_bird:stability large_dt:stability effects:stability dt_cuts:stability LABELS "fluid" TIMEOUT 300)
 pfsi_add_python_tests(SCRIPTS added_mass:stability thin_panel:stability LABELS "coupler" TIMEOUT 400)
 
-# Known failures (measured 2026-12-13 on main 931c43b + this suite, docs/stability.md). Each test stays in the
-# suite, disabled, until its cause is fixed; the criteria are never loosened. Enable one after the fix by deleting
-# its line here (run a disabled one by hand: tools/stability_report.py cases/stability_NAME.json).
-# Mass: the PFEM remeshing area drift of the coarse bird (docs/fluid-remeshing.md); all else passes unless noted.
-set_tests_properties(stability.impact_300 PROPERTIES DISABLED TRUE)    # mass max +25.4 % (criterion < 2 %)
-set_tests_properties(stability.grazing_15 PROPERTIES DISABLED TRUE)    # mass max +58.8 %, energy balance +4.6 % (<= 1 %)
-set_tests_properties(stability.leading_edge PROPERTIES DISABLED TRUE)  # mass max +27.9 %
-set_tests_properties(stability.coarse_bird PROPERTIES DISABLED TRUE)   # mass max +25.4 %
-set_tests_properties(stability.large_dt PROPERTIES DISABLED TRUE)      # mass max +10.6 % (7 inverted-element cuts recovered)
+# Known failures (measured 2026-12-17 with the pseudo-bird's contact by gap, docs/stability.md; before it, 2026-12-13:
+# +21.8, +49.1 (energy +1.2 %), +17.4, +21.8, +10.2 %). Each test stays in the suite, disabled, until its cause is
+# fixed; the criteria are never loosened. Enable one after the fix by deleting its line here (run a disabled one by
+# hand: tools/stability_report.py cases/stability_NAME.json).
+# Mass: the PFEM remeshing area drift (docs/fluid-remeshing.md "Contact by gap"); all else passes.
+set_tests_properties(stability.impact_300 PROPERTIES DISABLED TRUE)    # mass max +2.43 % (criterion < 2 %)
+set_tests_properties(stability.grazing_15 PROPERTIES DISABLED TRUE)    # mass max +11.6 % (energy rise now 0)
+set_tests_properties(stability.leading_edge PROPERTIES DISABLED TRUE)  # mass max +5.31 %
+set_tests_properties(stability.coarse_bird PROPERTIES DISABLED TRUE)   # mass max +4.44 %
+set_tests_properties(stability.large_dt PROPERTIES DISABLED TRUE)      # mass max +5.23 % (3 inverted-element cuts recovered)
 # Completes again with the mortar mapping and the "decrease" line search (200 steps, coupling converged, max 11
-# iterations, 101 s; 2026-12-17 main 741d464): fails only on the mass, max +5.91 %.
+# iterations, 101 s; 2026-12-17): fails only on the mass, max +5.91 % (its fluid keeps the previous contact rule).
 set_tests_properties(stability.thin_panel PROPERTIES DISABLED TRUE)
