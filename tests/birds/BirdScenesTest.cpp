@@ -107,9 +107,8 @@ class BirdOblique : public ::testing::TestWithParam<int> {};
 
 TEST_P(BirdOblique, NormalImpulseIsTheNormalMomentum) { checkOblique(GetParam()); }
 
-INSTANTIATE_TEST_SUITE_P(Angles, BirdOblique, ::testing::Values(45, 60));
-
-// Known failure (docs/bird-scenes.md): at 30° the normal impulse is 1.053 × the meshed m v sin θ at h = R/5
-// (1.036 at h = R/10): the bird spreads into a long thin sheet, gains +40 % mass (docs/fluid.md "Mass") and the
-// created particles carry normal momentum that the plate then takes too (I + P_final·n − P_initial·n = +4 %).
-TEST(BirdObliqueKnownFailure, DISABLED_NormalImpulseIsTheNormalMomentumAt30Degrees) { checkOblique(30); }
+// 30° was a known failure until 2026-12-17 (normal impulse 1.053 x the meshed m v sin θ: the +40 % mass the
+// sliding sheet gained carried normal momentum to the plate). With the pseudo-bird's contact by gap
+// (docs/fluid-remeshing.md) measured 0.981 / 0.985 / 0.970 at 30° / 45° / 60°, momentum balance within 0.5 %
+// (mass still +20 % at 30°, +9 to +10 % at 45° and 60°).
+INSTANTIATE_TEST_SUITE_P(Angles, BirdOblique, ::testing::Values(30, 45, 60));

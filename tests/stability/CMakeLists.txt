@@ -19,7 +19,7 @@ pfsi_add_python_tests(SCRIPTS added_mass:stability thin_panel:stability LABELS "
 # Mass: the PFEM remeshing area drift (docs/fluid-remeshing.md "Contact by gap"); all else passes.
 set_tests_properties(stability.impact_300 PROPERTIES DISABLED TRUE)    # mass max +2.43 % (criterion < 2 %)
 set_tests_properties(stability.grazing_15 PROPERTIES DISABLED TRUE)    # mass max +11.6 % (energy rise now 0)
-set_tests_properties(stability.leading_edge PROPERTIES DISABLED TRUE)  # mass max +5.31 %
+set_tests_properties(stability.leading_edge PROPERTIES DISABLED TRUE)  # mass max +17.4 % (keeps the previous contact rule)
 set_tests_properties(stability.coarse_bird PROPERTIES DISABLED TRUE)   # mass max +4.44 %
 set_tests_properties(stability.large_dt PROPERTIES DISABLED TRUE)      # mass max +5.23 % (3 inverted-element cuts recovered)
 # Completes again with the mortar mapping and the "decrease" line search (200 steps, coupling converged, max 11
