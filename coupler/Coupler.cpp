@@ -165,8 +165,7 @@ std::string Coupler::runSteps() {
     const double dt = m_time.nextDt();
     const Attempt attempt = attemptStep(step + 1, t, dt);
     if (attempt.success) {
-      timed(m_fluid, [&](CouplingParticipant& p) { p.accept(step + 1); });
-      timed(m_structure, [&](CouplingParticipant& p) { p.accept(step + 1); });
+      both({protocol::ControlRequest::Kind::Accept, step + 1});
       m_acceleration->acceptStep();
       ++step;
       acceptStep(step, dt, attempt, retries);
@@ -174,8 +173,7 @@ std::string Coupler::runSteps() {
       if (m_time.outputDue()) outputBoth(step, m_time.time());
       continue;
     }
-    timed(m_fluid, [&](CouplingParticipant& p) { p.reject(step + 1); });
-    timed(m_structure, [&](CouplingParticipant& p) { p.reject(step + 1); });
+    both({protocol::ControlRequest::Kind::Reject, step + 1});
     m_acceleration->rejectStep();
     ++m_stats.rejectedSteps;
     ++retries;
@@ -192,8 +190,7 @@ std::string Coupler::runSteps() {
 
 Coupler::Attempt Coupler::attemptStep(std::int64_t step, double t, double dt) {
   const CouplingSettings& c = m_settings.coupling;
-  timed(m_fluid, [&](CouplingParticipant& p) { p.beginStep(step, t, dt); });
-  timed(m_structure, [&](CouplingParticipant& p) { p.beginStep(step, t, dt); });
+  both({protocol::ControlRequest::Kind::BeginStep, step, t, dt});
   m_acceleration->beginStep();
   Attempt out;
   Eigen::VectorXd d = predictDisplacement(c.predictor, m_history, dt);
@@ -284,9 +281,19 @@ void Coupler::acceptStep(std::int64_t step, double dt, const Attempt& attempt, i
   }
 }
 
-void Coupler::outputBoth(std::int64_t step, double t) {
-  timed(m_fluid, [&](CouplingParticipant& p) { p.output(step, t); });
-  timed(m_structure, [&](CouplingParticipant& p) { p.output(step, t); });
+void Coupler::outputBoth(std::int64_t step, double t) { both({protocol::ControlRequest::Kind::Output, step, t}); }
+
+void Coupler::both(const protocol::ControlRequest& request) {
+  const double start = wallSeconds();
+  call(m_fluid).post(request);
+  call(m_structure).post(request);
+  ++m_timings.fluidRequests;
+  ++m_timings.structureRequests;
+  call(m_fluid).awaitReply();
+  const double fluidDone = wallSeconds();
+  m_timings.waitFluid += fluidDone - start;
+  call(m_structure).awaitReply();
+  m_timings.waitStructure += wallSeconds() - fluidDone;
 }
 
 void Coupler::finish(ExitCode code, const std::string& status, const std::string& message, CouplingParticipant* skip) {

@@ -37,7 +37,9 @@ struct CouplingStatistics {
 };
 
 /// Wall-clock split of the coupler's time loop (summary_coupling.json "timings"), s. A wait is the time from a
-/// request to a participant until its reply: the participant's work plus the communication.
+/// request to a participant until its reply: the participant's work plus the communication. BEGIN_STEP, ACCEPT,
+/// REJECT and OUTPUT go to both participants at once (Coupler::both): the fluid's wait runs from the two sends to
+/// its reply, the structure's from there to its own, so that the waits add up to the time the coupler is blocked.
 struct CouplerTimings {
   double mappingSetup = 0.0;   ///< building the interface mapping after the handshake
   double loop = 0.0;           ///< the time loop (runSteps), first OUTPUT to the last accepted step
@@ -77,6 +79,8 @@ class Coupler {
   Attempt attemptStep(std::int64_t step, double t, double dt);
   void acceptStep(std::int64_t step, double dt, const Attempt& attempt, int retries);
   void outputBoth(std::int64_t step, double t);
+  /// Send `request` to both participants, then wait for both replies: their wake-up and work overlap.
+  void both(const protocol::ControlRequest& request);
   /// Set who is being called, so that a lost participant can be told apart from the other.
   CouplingParticipant& call(CouplingParticipant& p);
   CouplingParticipant& other(const CouplingParticipant& p);

@@ -24,8 +24,26 @@ class CouplingParticipant {
   virtual void accept(std::int64_t step) = 0;
   virtual void reject(std::int64_t step) = 0;
   virtual void output(std::int64_t step, double t) = 0;
+  /// Send a BEGIN_STEP, ACCEPT, REJECT or OUTPUT and return before it is done, so that the coupler can have both
+  /// participants work on one at once; awaitReply() returns when it is done. By default post() only records the
+  /// request and awaitReply() makes the blocking call above (in-process fakes); a remote participant sends at once.
+  virtual void post(const protocol::ControlRequest& request) { m_posted = request; }
+  virtual void awaitReply();
   /// Stop the participant and return its final summary. Never throws.
   virtual Json shutdown() = 0;
+
+ private:
+  protocol::ControlRequest m_posted;
 };
+
+inline void CouplingParticipant::awaitReply() {
+  using Kind = protocol::ControlRequest::Kind;
+  switch (m_posted.kind) {
+    case Kind::BeginStep: beginStep(m_posted.step, m_posted.t, m_posted.dt); break;
+    case Kind::Accept: accept(m_posted.step); break;
+    case Kind::Reject: reject(m_posted.step); break;
+    case Kind::Output: output(m_posted.step, m_posted.t); break;
+  }
+}
 
 }  // namespace pfsi::coupler

@@ -27,6 +27,8 @@ protocol::SolveResult RemoteCouplingParticipant::solve(std::int64_t step, int it
 void RemoteCouplingParticipant::accept(std::int64_t step) { m_remote.accept(step); }
 void RemoteCouplingParticipant::reject(std::int64_t step) { m_remote.reject(step); }
 void RemoteCouplingParticipant::output(std::int64_t step, double t) { m_remote.output(step, t); }
+void RemoteCouplingParticipant::post(const protocol::ControlRequest& request) { m_remote.post(request); }
+void RemoteCouplingParticipant::awaitReply() { m_remote.awaitReply(); }
 Json RemoteCouplingParticipant::shutdown() { return m_remote.shutdown(); }
 
 }  // namespace pfsi::coupler

@@ -17,6 +17,8 @@ class RemoteCouplingParticipant : public CouplingParticipant {
   void accept(std::int64_t step) override;
   void reject(std::int64_t step) override;
   void output(std::int64_t step, double t) override;
+  void post(const protocol::ControlRequest& request) override;
+  void awaitReply() override;
   Json shutdown() override;
 
  private:

@@ -1,6 +1,8 @@
 #include "protocol/Client.hpp"
 
 #include <algorithm>
+#include <optional>
+#include <stdexcept>
 
 #include "common/Error.hpp"
 #include "protocol/Message.hpp"
@@ -60,16 +62,46 @@ struct RemoteParticipant::Impl {
     }
   }
 
-  /// Send `request` and wait for its reply of type `expected`: refuses late, duplicated and mistyped replies;
-  /// throws ParticipantLost if the connection closes or nothing comes within `timeout`.
-  Message request(Message&& request, MessageType expected, std::chrono::milliseconds timeout) {
+  /// The request sent and not yet answered.
+  struct Pending {
+    std::int64_t seq = 0;
+    std::string what;  ///< its type, for messages
+    MessageType expected = MessageType::Ok;
+    std::chrono::milliseconds timeout{0};
+    Clock::time_point deadline;
+  };
+
+  /// Send `request`, whose reply must be of type `expected` within `timeout`, without waiting for it.
+  void send(Message&& request, MessageType expected, std::chrono::milliseconds timeout) {
     if (lost) throw ParticipantLost(name, lostReason);
+    if (pending) throw std::logic_error("participant '" + name + "': " + toString(request.type) + " while " +
+                                        pending->what + " waits for its reply");
     const std::string what = toString(request.type);
     request.seq = ++seq;
-    const std::int64_t pending = request.seq;
+    const std::int64_t sent = request.seq;
     checkConnection();
     if (!sendMessage(dealer, "", std::move(request))) throwLost("cannot send " + what + " (queue full)");
-    const auto deadline = Clock::now() + timeout;
+    pending = Pending{sent, what, expected, timeout, Clock::now() + timeout};
+  }
+
+  /// Send `request` and wait for its reply of type `expected`.
+  Message request(Message&& request, MessageType expected, std::chrono::milliseconds timeout) {
+    send(std::move(request), expected, timeout);
+    return awaitReply();
+  }
+
+  /// Wait for the reply to the pending request: refuses late, duplicated and mistyped replies; throws
+  /// ParticipantLost if the connection closes or nothing comes within its timeout.
+  Message awaitReply() {
+    if (lost) throw ParticipantLost(name, lostReason);
+    if (!pending) throw std::logic_error("participant '" + name + "': no request waits for a reply");
+    const Pending p = *pending;
+    pending.reset();
+    const std::string& what = p.what;
+    const std::int64_t awaited = p.seq;
+    const MessageType expected = p.expected;
+    const auto timeout = p.timeout;
+    const auto deadline = p.deadline;
     Frames frames;
     for (;;) {
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
@@ -97,10 +129,10 @@ struct RemoteParticipant::Impl {
       throw ProtocolError("participant '" + name + "' " + why);
     }
     const auto replyTo = integerField(reply, "reply_to");
-    if (replyTo != pending)
+    if (replyTo != awaited)
       refuseReply(errc::kOutOfOrder,
                   std::string(toString(reply.type)) + " answers request " + std::to_string(replyTo) +
-                      ", the pending request is " + what + " " + std::to_string(pending) +
+                      ", the pending request is " + what + " " + std::to_string(awaited) +
                       " (late or duplicated reply)",
                   reply.seq);
     if (reply.type != expected)
@@ -124,6 +156,7 @@ struct RemoteParticipant::Impl {
   zmq::socket_t dealer;
   ConnectionMonitor monitor;
   std::int64_t seq = 0;
+  std::optional<Pending> pending;
   std::size_t nodes = 0;
   bool connected = false;
   bool lost = false;
@@ -173,10 +206,32 @@ HandshakeReply RemoteParticipant::handshake() {
 }
 
 void RemoteParticipant::beginStep(std::int64_t step, double t, double dt) {
-  Impl& p = *m_impl;
-  p.request(p.command(MessageType::BeginStep, {{"step", step}, {"t", t}, {"dt", dt}}), MessageType::Ok,
-            p.options.replyTimeout);
+  post({ControlRequest::Kind::BeginStep, step, t, dt});
+  awaitReply();
 }
+
+void RemoteParticipant::post(const ControlRequest& request) {
+  Impl& p = *m_impl;
+  const auto step = request.step;
+  switch (request.kind) {
+    case ControlRequest::Kind::BeginStep:
+      p.send(p.command(MessageType::BeginStep, {{"step", step}, {"t", request.t}, {"dt", request.dt}}),
+             MessageType::Ok, p.options.replyTimeout);
+      break;
+    case ControlRequest::Kind::Accept:
+      p.send(p.command(MessageType::Accept, {{"step", step}}), MessageType::Ok, p.options.replyTimeout);
+      break;
+    case ControlRequest::Kind::Reject:
+      p.send(p.command(MessageType::Reject, {{"step", step}}), MessageType::Ok, p.options.replyTimeout);
+      break;
+    case ControlRequest::Kind::Output:
+      p.send(p.command(MessageType::Output, {{"step", step}, {"t", request.t}}), MessageType::Ok,
+             p.options.replyTimeout);
+      break;
+  }
+}
+
+void RemoteParticipant::awaitReply() { m_impl->awaitReply(); }
 
 SolveResult RemoteParticipant::solve(std::int64_t step, int iteration, const FieldMap& inputs) {
   Impl& p = *m_impl;
@@ -204,22 +259,30 @@ SolveResult RemoteParticipant::solve(std::int64_t step, int iteration, const Fie
 }
 
 void RemoteParticipant::accept(std::int64_t step) {
-  Impl& p = *m_impl;
-  p.request(p.command(MessageType::Accept, {{"step", step}}), MessageType::Ok, p.options.replyTimeout);
+  post({ControlRequest::Kind::Accept, step});
+  awaitReply();
 }
 
 void RemoteParticipant::reject(std::int64_t step) {
-  Impl& p = *m_impl;
-  p.request(p.command(MessageType::Reject, {{"step", step}}), MessageType::Ok, p.options.replyTimeout);
+  post({ControlRequest::Kind::Reject, step});
+  awaitReply();
 }
 
 void RemoteParticipant::output(std::int64_t step, double t) {
-  Impl& p = *m_impl;
-  p.request(p.command(MessageType::Output, {{"step", step}, {"t", t}}), MessageType::Ok, p.options.replyTimeout);
+  post({ControlRequest::Kind::Output, step, t});
+  awaitReply();
 }
 
 Json RemoteParticipant::shutdown() {
   Impl& p = *m_impl;
+  try {
+    if (p.pending && !p.lost) {  // the reply to a posted request (the other participant failed meanwhile)
+      p.pending->deadline = std::min(p.pending->deadline, Clock::now() + p.options.heartbeatTimeout);
+      p.awaitReply();
+    }
+  } catch (const std::exception&) {
+    p.pending.reset();
+  }
   try {
     Message bye = p.request(p.command(MessageType::Shutdown, Json::object()), MessageType::Bye,
                             p.connected ? p.options.heartbeatTimeout : std::chrono::milliseconds(200));

@@ -3,6 +3,7 @@
 // CONTRACT between modules (protocol owner implements; the coupler uses it).
 
 #include <chrono>
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -49,8 +50,19 @@ struct ClientOptions {
   std::chrono::milliseconds replyTimeout{600000};    ///< longest a live participant may take to answer (a solve)
 };
 
+/// The requests a participant answers with OK (docs/protocol.md §4), as RemoteParticipant::post sends them.
+struct ControlRequest {
+  enum class Kind { BeginStep, Accept, Reject, Output };
+  Kind kind = Kind::BeginStep;
+  std::int64_t step = 0;
+  double t = 0.0;   ///< BEGIN_STEP, OUTPUT
+  double dt = 0.0;  ///< BEGIN_STEP
+};
+
 /// One participant seen from the coupler (docs/protocol.md): every call sends one request and waits for its
-/// reply. Every call throws ParticipantLost (the connection closed, no heartbeat answer for heartbeatTimeout, or
+/// reply, except post(), which sends a control request and returns at once (awaitReply() waits for its OK), so that
+/// the coupler can have both participants work on a BEGIN_STEP, ACCEPT or OUTPUT at the same time. A participant
+/// has at most one request outstanding. Every call throws ParticipantLost (the connection closed, no heartbeat answer for heartbeatTimeout, or
 /// no reply within connectTimeout/replyTimeout; once lost, always lost) or ProtocolError (an ERROR reply, or a
 /// reply that fails validation: it is refused with an ERROR to the participant).
 class RemoteParticipant {
@@ -76,6 +88,11 @@ class RemoteParticipant {
   void reject(std::int64_t step);
   /// OUTPUT: write output files of the current accepted state at time t.
   void output(std::int64_t step, double t);
+  /// Send BEGIN_STEP, ACCEPT, REJECT or OUTPUT without waiting for the reply (the calls above are post +
+  /// awaitReply). Throws std::logic_error if a request is already outstanding.
+  void post(const ControlRequest& request);
+  /// Wait for the OK to the posted request (ParticipantLost, ProtocolError as for the blocking calls).
+  void awaitReply();
   /// SHUTDOWN -> BYE: the participant's final summary (empty object if it is lost or does not answer within
   /// heartbeatTimeout); the participant exits. Never throws.
   Json shutdown();
