@@ -31,7 +31,8 @@ struct CouplingStatistics {
   bool convergedAll = true;    ///< every accepted step met the convergence test
   double interfaceWork = 0.0;  ///< Σ_n f_s·(d_{n+1} − d_n), work of the fluid load on the structure (J/m)
   /// Σ_n f_s,n·(d_{n+1} − d_n): the same increments with the previous step's load. A structure that balances the
-  /// weighted load (1 − α) f_{n+1} + α f_n (generalized-α) counts (1 − α) interfaceWork + α this (J/m).
+  /// weighted load (1 − α) f_{n+1} + α f_n counts (1 − α) interfaceWork + α this (J/m): solid_fem's generalized-α,
+  /// α = α_f (solid_fem/TimeIntegrator.hpp; compared in tools/coupled_report.py).
   double interfaceWorkPreviousLoad = 0.0;
   double iterationsMean() const { return steps ? static_cast<double>(iterationsTotal) / steps : 0.0; }
 };

@@ -194,6 +194,8 @@ Json SolidSimulation::metrics() const {
   m["solid_internal_energy_final"] = s.storedEnergy;
   m["solid_plastic_dissipation_final"] = s.plasticDissipation;
   m["solid_external_work_final"] = s.externalWork;
+  // The weight of the previous step's coupling load in the load the balance applies (TimeIntegrator.hpp).
+  m["solid_coupling_load_alpha"] = m_setup->integrator.quasiStatic ? 0.0 : m_integrator->parameters().alphaF;
   m["solid_energy_balance_drift"] = m_metrics.energyScale > 0.0 ? m_metrics.energyDrift / m_metrics.energyScale : 0.0;
   m["solid_equivalent_plastic_strain_max"] = maxPlastic;
   const PlasticZone zone = plasticZone(m_setup->mesh, m_system->cellFields().equivalentPlasticStrain,

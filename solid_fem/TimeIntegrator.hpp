@@ -4,10 +4,19 @@
 //
 // Dynamic residual (alpha weights the old state, GeneralizedAlpha.hpp):
 //   R(u_{n+1}) = (1 - am) M a_{n+1} + am M a_n + (1 - af) f_int(u_{n+1}) + af f_int(u_n)
-//                - (1 - af) f_ext(t_{n+1}, u_{n+1}) - af f_ext,n - f_step,
+//                - (1 - af) [f_ext(t_{n+1}, u_{n+1}) + f_step] - af [f_ext,n + f_step,n],
 //   dR/du = (1 - am)/(beta dt^2) M + (1 - af) (K - K_load).
 // Quasi-static: R = f_int(u_{n+1}) - f_ext(t_{n+1}, u_{n+1}) - f_step, dR/du = K - K_load.
-// f_step is a load held constant over the step (the coupling interface loads): its alpha-average is itself.
+// f_step is the load of the step (the coupling interface loads, held by the coupler over the step). It is added to
+// f_ext, so the balance applies it alpha-averaged like every external load, (1 - af) f_step,n+1 + af f_step,n:
+// the load at t_{n+1-af}, where generalized-alpha balances. The external work books that load,
+// W_s = sum du . ((1 - af) f_{n+1} + af f_n) = (1 - af) W_c + af W_prev with W_c = sum f_{n+1} . dd (what the
+// coupler and the fluid count) and W_prev = sum f_n . dd (the coupler's interface_work_previous_load); measured to
+// 1e-15 relative. The difference W_c - W_s = af sum (f_{n+1} - f_n) . dd is energy the staggered load average
+// creates or destroys at the interface: coupled_report.py compares W_s with (1 - a) W_c + a W_prev
+// (a = solid_coupling_load_alpha = af; 0 quasi-static) and books W_s - W_c as interface_energy_defect
+// (docs/validation-coupled.md "Interface work"). Holding f_step at full weight instead makes W_s = W_c exactly but
+// costs coupling iterations (the light gate's Aitken runs lose convergence): measured and not adopted.
 // Convergence: |R_free| <= tol_r F_ref and |du_k| <= tol_u |u_{n+1} - u_n|, or |R_free| <= 1e-3 tol_r F_ref,
 // with F_ref the largest norm of the force terms (inertia, internal, external, reactions).
 

@@ -5,15 +5,19 @@ Usage: coupled_report.py OUT_DIR [--peak COLUMN ...] [--reference CSV] [--plot P
 
 - `--peak COLUMN`: metrics `<COLUMN>_peak` (the signed value of largest magnitude in history.csv) and
   `<COLUMN>_peak_time` (its time, s).
-- Always, when the columns exist: `interface_work_mismatch` = |W_coupler - W_solid| / max(|W_coupler|, |W_solid|),
-  with W_coupler = sum_n f_s . (d_{n+1} - d_n) (the coupler's `interface_work`) and W_solid the structure's own
-  external work (`solid_external_work_final`): the work the fluid load does on the structure counted on both sides
-  of the interface (it differs by the work of the structure's other loads and reactions, zero for clamped supports).
-  `interface_work_alpha_f` = (W_solid - W_coupler) / (W_prev - W_coupler) with W_prev = sum_n f_s,n . (d_{n+1} - d_n)
-  (the coupler's `interface_work_previous_load`): the weight alpha for which W_solid = (1 - alpha) W_coupler +
-  alpha W_prev, i.e. the structure balancing the load (1 - alpha) f_{n+1} + alpha f_n. solid_fem's generalized-alpha
-  does (alpha_f = rho_inf / (1 + rho_inf) = 0.444 at rho_inf = 0.8), which explains the mismatch when this metric
-  equals its alpha_f (docs/validation-coupled.md).
+- Always, when the columns exist: the work of the fluid load on the structure counted on both sides of the
+  interface (it differs by the work of the structure's other loads and reactions, zero for clamped supports).
+  W_coupler = sum_n f_{n+1} . (d_{n+1} - d_n) (the coupler's `interface_work`: the work the fluid does),
+  W_prev = sum_n f_n . (d_{n+1} - d_n) (`interface_work_previous_load`), W_solid the structure's own external work
+  (`solid_external_work_final`), alpha = the structure's `solid_coupling_load_alpha` (the weight of the previous
+  step's load in the load its balance applies: solid_fem's generalized-alpha alpha_f, 0 quasi-static; 0 when the
+  structure does not report it). `interface_work_structure_load` = (1 - alpha) W_coupler + alpha W_prev: the work
+  of the load the structure applies, counted by the coupler. `interface_work_mismatch` = |that - W_solid| /
+  max(|that|, |W_solid|): like with like, round-off when the transfer and both counts are right.
+  `interface_energy_defect` = (W_solid - W_coupler) / the coupled energy scale (below; / max(|W_coupler|,
+  |W_solid|) without it): the energy the structure receives beyond what the fluid gives, made by the load
+  average at the interface; it is part of `coupled_energy_*`. `interface_work_alpha_f` = (W_solid - W_coupler) /
+  (W_prev - W_coupler): the weight that explains W_solid from the coupler's two counts (a check of alpha).
 - When the columns exist (with or without gravity): the energy of the coupled system per accepted step
   E_c = fluid_energy_balance - fluid_work_on_interface + solid kinetic + stored elastic + plastic dissipation,
   where fluid_energy_balance = fluid kinetic + fluid potential (relative to t = 0) + viscous dissipation + work of
@@ -115,14 +119,18 @@ def report(summary, history, peaks):
         metrics[f"{column}_peak"] = value
         metrics[f"{column}_peak_time"] = time
     run_metrics = summary.get("metrics", {})
-    if "interface_work" in run_metrics and "solid_external_work_final" in run_metrics:
-        metrics["interface_work_mismatch"] = relative_mismatch(run_metrics["interface_work"],
-                                                               run_metrics["solid_external_work_final"])
-        previous = run_metrics.get("interface_work_previous_load")
-        if previous is not None and previous != run_metrics["interface_work"]:
-            metrics["interface_work_alpha_f"] = ((run_metrics["solid_external_work_final"] - run_metrics["interface_work"])
-                                                 / (previous - run_metrics["interface_work"]))
     metrics.update(energy_metrics(history, run_metrics))
+    if "interface_work" in run_metrics and "solid_external_work_final" in run_metrics:
+        coupler, solid = run_metrics["interface_work"], run_metrics["solid_external_work_final"]
+        previous = run_metrics.get("interface_work_previous_load")
+        alpha = run_metrics.get("solid_coupling_load_alpha", 0.0) if previous is not None else 0.0
+        structure_load = (1.0 - alpha) * coupler + alpha * (previous if previous is not None else 0.0)
+        metrics["interface_work_structure_load"] = structure_load
+        metrics["interface_work_mismatch"] = relative_mismatch(structure_load, solid)
+        scale = metrics.get("coupled_energy_scale") or max(abs(coupler), abs(solid))
+        metrics["interface_energy_defect"] = (solid - coupler) / scale if scale > 0 else 0.0
+        if previous is not None and previous != coupler:
+            metrics["interface_work_alpha_f"] = (solid - coupler) / (previous - coupler)
     coupling = summary.get("coupling") or {}
     for key in ("converged_all", "iterations_mean", "iterations_max"):
         if key in coupling:

@@ -50,6 +50,25 @@ class CoupledRegression(unittest.TestCase):
                 failures = rc.compare(reference["metrics"], summary["metrics"])
                 self.assertEqual(failures, [], "; ".join(failures))
 
+    def test_structure_books_the_work_of_the_load_it_applies(self):
+        """solid_fem's generalized-alpha applies the coupling load at t_{n+1-alpha_f} (solid_fem/TimeIntegrator.hpp):
+        its external work (clamped base: no other load works) equals the coupler's count of that load's work,
+        (1 - alpha_f) W_c + alpha_f W_prev, to round-off (bound 1e-9 relative; compared with W_c alone, as before,
+        0.224 apart here), and the difference from the fluid's work is booked as interface_energy_defect."""
+        _, result, summary = self.run_reference("dam_break_elastic_obstacle")
+        self.assertEqual(result.returncode, 0, result.stderr[-2000:])
+        metrics = summary["metrics"]
+        coupler, solid = metrics["interface_work_structure_load"], metrics["solid_external_work_final"]
+        print(f"interface work: fluid {metrics['interface_work']:.9g} J/m, load the structure applies "
+              f"{coupler:.12g} J/m, structure {solid:.12g} J/m, alpha {metrics['solid_coupling_load_alpha']:.6g}, "
+              f"defect {metrics['interface_energy_defect']:.4g} of the energy scale")
+        self.assertAlmostEqual(metrics["solid_coupling_load_alpha"], 0.8 / 1.8, places=12)  # rho_inf 0.8
+        self.assertGreater(abs(coupler), 1e-3)  # the water does work on the obstacle: the check is not 0 = 0
+        self.assertLessEqual(abs(solid - coupler), 1e-9 * max(abs(coupler), abs(solid)))
+        self.assertLessEqual(metrics["interface_work_mismatch"], 1e-9)
+        defect = (solid - metrics["interface_work"]) / metrics["coupled_energy_scale"]
+        self.assertAlmostEqual(metrics["interface_energy_defect"], defect, places=12)
+
     def test_dam_break_elastic_obstacle_peak_within_20_percent_of_published(self):
         _, result, summary = self.run_reference("dam_break_elastic_obstacle")
         self.assertEqual(result.returncode, 0, result.stderr[-2000:])

@@ -100,6 +100,41 @@ TEST(TimeIntegrator, TrapezoidalRuleConservesEnergyOfOscillatorOverTenPeriods) {
   EXPECT_NEAR(ti.state().u[0], 0.1 * std::cos(w * 10 * period * wh / w), 1e-9);
 }
 
+// The coupling load (f_step) is applied like every external load, at t_{n+1-af}: (1 - af) f_{n+1} + af f_n, and the
+// external work books exactly that load (the like-with-like measure of coupled_report.py). Closed form of the first
+// step from rest (trapezoidal: am = af = 1/2, beta = 1/4, a_1 = 4 u_1 / dt^2, nothing applied before t = 0):
+// m a_1 / 2 + k u_1 / 2 = f / 2  ->  u_1 = f / 2 / (2 m / dt^2 + k / 2).
+TEST(TimeIntegrator, StepLoadIsAveragedLikeEveryExternalLoadAndItsWorkIsBooked) {
+  const double m = 2.0, k = 50.0, dt = 0.01;
+  SpringChain chain({m}, {k});
+  BoundaryConditions bcs(1);
+  Mesh none;
+  IntegratorSettings settings = dynamicSettings(1.0);
+  settings.newton.displacementTolerance = 1e-9;  // a linear step: the second correction is round-off
+  TimeIntegrator ti(chain, bcs, none, settings);
+  ASSERT_EQ(ti.initialize(0.0, Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1)), pfsi::SolveStatus::Converged);
+  const double af = ti.parameters().alphaF;
+  double work = 0.0, previous = 0.0, scale = 0.0, worstBalance = 0.0;
+  for (int n = 0; n < 200; ++n) {
+    const Eigen::VectorXd load = Eigen::VectorXd::Constant(1, 10.0 * std::sin(1.7 * n) + 3.0);  // rough, as PFEM's
+    const double before = ti.state().u[0];
+    const StepStats st = ti.step(dt, load);
+    ASSERT_EQ(st.status, pfsi::SolveStatus::Converged) << "step " << n << " residual " << st.residual;
+    ti.accept();
+    if (n == 0) {
+      EXPECT_NEAR(ti.state().u[0], 0.5 * load[0] / (2.0 * m / (dt * dt) + 0.5 * k), 1e-14);
+    }
+    work += (ti.state().u[0] - before) * ((1.0 - af) * load[0] + af * previous);
+    previous = load[0];
+    const double energy = ti.kineticEnergy(ti.state().v) + ti.state().storedEnergy;
+    scale = std::max({scale, energy, std::abs(work)});
+    worstBalance = std::max(worstBalance, std::abs(energy - ti.state().externalWork));
+    ASSERT_NEAR(ti.state().externalWork, work, 1e-12 * scale);
+  }
+  EXPECT_GT(scale, 0.0);
+  EXPECT_LT(worstBalance, 1e-10 * scale);  // trapezoidal rule: energy change = du . (the applied, averaged load)
+}
+
 TEST(TimeIntegrator, HighFrequencyDecayMatchesSpectralRadius) {
   // One oscillator with Omega = w dt = 3 (a high, badly resolved mode): the measured amplitude decay per
   // numerical period must equal rho(Omega)^(steps per period) of the scheme.

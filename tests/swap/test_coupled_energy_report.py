@@ -46,7 +46,21 @@ class CoupledEnergyReport(unittest.TestCase):
                                "solid_external_work_final": (1 - a) * wc + a * wp}}
         m = cr.report(summary, {"time": []}, [])
         self.assertAlmostEqual(m["interface_work_alpha_f"], a, places=12)
-        self.assertGreater(m["interface_work_mismatch"], 0.7)
+        self.assertGreater(m["interface_work_mismatch"], 0.7)  # a structure that does not say its weight: a = 0
+
+    def test_mismatch_compares_like_with_like_and_the_defect_is_booked(self):
+        # The structure reports its weight: the coupler's count of the applied load's work matches W_s, and the
+        # difference from the fluid's work is the interface defect, (W_s - W_c) / max(|W_c|, |W_s|) here.
+        a, wc, wp = 0.8 / 1.8, 0.581, -0.419
+        ws = (1 - a) * wc + a * wp
+        summary = {"metrics": {"interface_work": wc, "interface_work_previous_load": wp,
+                               "solid_external_work_final": ws, "solid_coupling_load_alpha": a}}
+        m = cr.report(summary, {"time": []}, [])
+        self.assertAlmostEqual(m["interface_work_structure_load"], ws, places=14)
+        self.assertLess(m["interface_work_mismatch"], 1e-14)
+        self.assertAlmostEqual(m["interface_energy_defect"], (ws - wc) / wc, places=14)
+        summary["metrics"]["solid_coupling_load_alpha"] = 0.0  # a wrong weight shows
+        self.assertGreater(cr.report(summary, {"time": []}, [])["interface_work_mismatch"], 0.7)
 
 
 if __name__ == "__main__":
