@@ -91,6 +91,48 @@ TEST(Loopback, HandshakeStepsAcceptRejectShutdown) {
   EXPECT_DOUBLE_EQ(served.solver.lastOutputTime, 3e-3);
 }
 
+/// A participant whose OUTPUT takes `seconds` (a slow writer).
+class SlowOutputSolver : public SpringSolver {
+ public:
+  SlowOutputSolver(std::size_t nodes, double seconds) : SpringSolver(nodes), m_seconds(seconds) {}
+  void writeOutput(double t) override {
+    std::this_thread::sleep_for(std::chrono::duration<double>(m_seconds));
+    SpringSolver::writeOutput(t);
+  }
+
+ private:
+  double m_seconds;
+};
+
+// post() returns before the participant has done the request, so two participants work on theirs at once: two
+// OUTPUTs of 0.3 s each, posted to both and then awaited, take about 0.3 s, not the 0.6 s of two blocking calls.
+TEST(Loopback, PostedRequestsToTwoParticipantsRunAtTheSameTime) {
+  SlowOutputSolver first(3, 0.3), second(3, 0.3);
+  const std::string firstEndpoint = freeLoopbackEndpoint(), secondEndpoint = freeLoopbackEndpoint();
+  auto firstServed = std::async(std::launch::async, [&] { return serve(fluidInfo(), firstEndpoint, first); });
+  auto secondServed = std::async(std::launch::async, [&] { return serve(fluidInfo(), secondEndpoint, second); });
+  RemoteParticipant a("first", firstEndpoint, Role::Fluid), b("second", secondEndpoint, Role::Fluid);
+  a.handshake();
+  b.handshake();
+  EXPECT_THROW(a.awaitReply(), std::logic_error);  // nothing posted
+  const auto start = Clock::now();
+  a.post({ControlRequest::Kind::Output, 0, 0.5});
+  b.post({ControlRequest::Kind::Output, 0, 0.5});
+  EXPECT_THROW(a.post({ControlRequest::Kind::Output, 0, 0.5}), std::logic_error);  // one request outstanding
+  a.awaitReply();
+  b.awaitReply();
+  const double both = secondsSince(start);
+  EXPECT_EQ(first.outputs, 1);
+  EXPECT_EQ(second.outputs, 1);
+  EXPECT_DOUBLE_EQ(second.lastOutputTime, 0.5);
+  EXPECT_GE(both, 0.3);
+  EXPECT_LT(both, 0.55) << "the two OUTPUTs ran one after the other";
+  a.shutdown();
+  b.shutdown();
+  EXPECT_EQ(firstServed.get(), 0);
+  EXPECT_EQ(secondServed.get(), 0);
+}
+
 TEST(Loopback, OutOfOrderCommandsAreRefusedAndServingContinues) {
   ServedSolver served(3);
   RemoteParticipant fluid("spring_fluid", served.endpoint, Role::Fluid);
