@@ -22,6 +22,5 @@ set_tests_properties(stability.grazing_15 PROPERTIES DISABLED TRUE)    # mass ma
 set_tests_properties(stability.leading_edge PROPERTIES DISABLED TRUE)  # mass max +17.4 % (keeps the previous contact rule)
 set_tests_properties(stability.coarse_bird PROPERTIES DISABLED TRUE)   # mass max +4.44 %
 set_tests_properties(stability.large_dt PROPERTIES DISABLED TRUE)      # mass max +5.23 % (3 inverted-element cuts recovered)
-# Completes again with the mortar mapping and the "decrease" line search (200 steps, coupling converged, max 11
-# iterations, 101 s; 2026-12-17): fails only on the mass, max +5.91 % (its fluid keeps the previous contact rule).
-set_tests_properties(stability.thin_panel PROPERTIES DISABLED TRUE)
+# stability.thin_panel passes since 2026-12-17 (mortar mapping, "decrease" line search, contact by gap: 200 steps,
+# coupling converged, at most 11 iterations, mass max +1.90 %, 69 s).
