@@ -27,6 +27,7 @@ std::vector<std::string> historyColumns(const FluidScene& scene) {
   if (scene.front) c.push_back("front_" + scene.front->name);
   c.push_back("area_change_remesh");
   c.push_back("area_change_solver");
+  c.push_back("area_correction");
   c.push_back("remesh_added");
   c.push_back("remesh_removed");
   for (const char* e : {"fluid_energy_kinetic", "fluid_energy_potential", "fluid_dissipation_viscous",
@@ -100,6 +101,9 @@ void FluidRecorder::recordStep(const FluidSimulation& sim, const StepReport& rep
   m_areaChangeSolver += report.areaChangeSolver;
   row.push_back(m_initial.area > 0 ? m_areaChangeRemesh / m_initial.area : 0);
   row.push_back(m_initial.area > 0 ? m_areaChangeSolver / m_initial.area : 0);
+  m_areaCorrection += report.remeshStats.areaCorrection;
+  m_areaDropped += report.remeshStats.areaDropped;
+  row.push_back(m_initial.area > 0 ? m_areaCorrection / m_initial.area : 0);
   row.push_back(report.remeshStats.added);
   row.push_back(report.remeshStats.removed);
   // Energy: E = K + (potential relative to t = 0) + viscous dissipation + work on the walls, constant for an exact
@@ -154,6 +158,10 @@ Json FluidRecorder::metrics() const {
   m["area_drift_max"] = m_areaDriftMax;
   m["area_change_remesh"] = m_initial.area > 0 ? m_areaChangeRemesh / m_initial.area : 0.0;
   m["area_change_solver"] = m_initial.area > 0 ? m_areaChangeSolver / m_initial.area : 0.0;
+  // remesh.conserve_area: the part of area_change_remesh the correction applied (the raw remeshing change is the
+  // difference), and the area that left with the particles dropped outside the domain box.
+  m["area_correction"] = m_initial.area > 0 ? m_areaCorrection / m_initial.area : 0.0;
+  m["area_dropped_outside"] = m_initial.area > 0 ? m_areaDropped / m_initial.area : 0.0;
   m["fluid_mass_initial"] = m_initial.mass;
   m["fluid_mass_final"] = m_last.mass;
   m["mass_drift"] = m_initial.mass > 0 ? m_last.mass / m_initial.mass - 1 : 0.0;

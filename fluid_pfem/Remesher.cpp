@@ -619,6 +619,8 @@ RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& 
   std::fill(ws.surface.end() - added.second, ws.surface.end(), true);  // midpoints of surface edges
   ws.remove.assign(n, false);
   stats.droppedOutside = flagOutside(particles, settings, ws.remove);
+  for (std::size_t i = 0; i < std::min(n, ws.nodeArea.size()); ++i)
+    if (ws.remove[i]) stats.areaDropped += ws.nodeArea[i];
   if (settings.addRemoveNodes) stats.removed = flagTooClose(particles, ws.surface, settings, ws.grid, ws.remove, ws.nodeArea, stats.absorbed);
   if (stats.removed + stats.droppedOutside > 0) {
     if (!stats.absorbed.empty()) {
@@ -655,7 +657,7 @@ RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& 
   stats.areaUncorrected = meshArea(particles, mesh);
   if (settings.conserveArea && haveMesh && stats.areaBefore > 0) {
     start = std::chrono::steady_clock::now();
-    stats.areaCorrection = redistributeArea(particles, mesh, stats.areaBefore, 0.05, ws.gradient);
+    stats.areaCorrection = redistributeArea(particles, mesh, stats.areaBefore - stats.areaDropped, 0.05, ws.gradient);
     stats.addRemoveSeconds += secondsSince(start);
   }
   return stats;

@@ -36,7 +36,8 @@ struct RemeshSettings {
   bool addRemoveNodes = true;
   /// Conservative redistribution (off by default): after remeshing, move the boundary fluid nodes along the area
   /// gradient (least-squares, <= 0.05 h per step) so that the mesh area equals the previous mesh's area at the same
-  /// positions. Cancels the remeshing share of the drift (not the solver's); RemeshStats keeps the raw figure.
+  /// positions, less the area of the particles dropped outside the domain. Cancels the remeshing share of the drift
+  /// (not the solver's); RemeshStats keeps the raw figure.
   bool conserveArea = false;
   Vec2 domainMin{-1e30, -1e30};     ///< particles leaving this box are dropped
   Vec2 domainMax{1e30, 1e30};
@@ -64,6 +65,7 @@ struct RemeshStats {
   double filledArea = 0;            ///< area of the filled one-element voids
   double areaUncorrected = 0;       ///< mesh area after remeshing, before the conserveArea correction, m^2
   double areaCorrection = 0;        ///< area change applied by the conserveArea correction (0 when off), m^2
+  double areaDropped = 0;           ///< nodal area (previous mesh) of the particles dropped outside the domain, m^2
   std::vector<WallAbsorption> absorbed;  ///< momentum of the fluid nodes removed at walls, for the wall reactions
 };
 

@@ -1,10 +1,18 @@
 #!/usr/bin/python3
 """Physical checks and case metrics of a finished coupled run, added to its summary.json.
 
-Usage: coupled_report.py OUT_DIR [--peak COLUMN ...] [--reference CSV] [--plot PNG --column COLUMN [--label TEXT]]
+Usage: coupled_report.py OUT_DIR [--peak COLUMN ...] [--permanent COLUMN ...] [--reference CSV]
+                         [--plot PNG --column COLUMN [--label TEXT]]
 
 - `--peak COLUMN`: metrics `<COLUMN>_peak` (the signed value of largest magnitude in history.csv) and
   `<COLUMN>_peak_time` (its time, s).
+- `--permanent COLUMN` (needs `plastic_dissipation`): the permanent value of a displacement once plastic flow has
+  stopped. Window = from the last time the plastic dissipation was below 99.9 % of its final value to the end; in
+  it the structure only vibrates elastically about its permanent shape. Metrics `<COLUMN>_permanent` (the
+  time-weighted mean over the window), `<COLUMN>_permanent_amplitude` (half the peak-to-peak of the vibration in it),
+  `<COLUMN>_permanent_from` (s) and `<COLUMN>_permanent_cycles` (half the number of crossings of the mean). Written
+  only when the window holds at least one full cycle (2 crossings); otherwise `<COLUMN>_permanent_reached` = false:
+  a run that stops while the panel still deforms has no permanent value.
 - Always, when the columns exist: the work of the fluid load on the structure counted on both sides of the
   interface (it differs by the work of the structure's other loads and reactions, zero for clamped supports).
   W_coupler = sum_n f_{n+1} . (d_{n+1} - d_n) (the coupler's `interface_work`: the work the fluid does),
@@ -108,7 +116,27 @@ def energy_metrics(history, run_metrics):
             "coupled_energy_final_ratio": 1.0 + (energy[-1] - e0) / scale}
 
 
-def report(summary, history, peaks):
+def permanent(times, values, plastic, fraction=0.999):
+    """Permanent value of `values` after plastic flow stops (see the module doc): dict of the metrics' suffixes,
+    {"reached": False} when the window after the last plastic growth holds less than one vibration cycle."""
+    if len(times) < 3 or not plastic or plastic[-1] <= 0:
+        return {"reached": False}
+    start = 0
+    for i, w in enumerate(plastic):
+        if w < fraction * plastic[-1]:
+            start = i + 1
+    t, u = times[start:], values[start:]
+    if len(t) < 3 or t[-1] <= t[0]:
+        return {"reached": False}
+    area = sum(0.5 * (u[i] + u[i + 1]) * (t[i + 1] - t[i]) for i in range(len(t) - 1))
+    mean = area / (t[-1] - t[0])
+    crossings = sum(1 for i in range(len(u) - 1) if (u[i] - mean) * (u[i + 1] - mean) < 0)
+    if crossings < 2:
+        return {"reached": False}
+    return {"reached": True, "": mean, "amplitude": 0.5 * (max(u) - min(u)), "from": t[0], "cycles": 0.5 * crossings}
+
+
+def report(summary, history, peaks, permanents=()):
     """Metrics of the run from its summary.json content and history columns (see the module doc)."""
     metrics = {}
     times = history.get("time", [])
@@ -118,6 +146,13 @@ def report(summary, history, peaks):
         value, time = peak(times, history[column])
         metrics[f"{column}_peak"] = value
         metrics[f"{column}_peak_time"] = time
+    for column in permanents:
+        if column not in history:
+            raise KeyError(f"--permanent {column}: no such column in history.csv")
+        if "plastic_dissipation" not in history:
+            raise KeyError(f"--permanent {column}: history.csv has no plastic_dissipation column")
+        for suffix, value in permanent(times, history[column], history["plastic_dissipation"]).items():
+            metrics[f"{column}_permanent" + (f"_{suffix}" if suffix else "")] = value
     run_metrics = summary.get("metrics", {})
     metrics.update(energy_metrics(history, run_metrics))
     if "interface_work" in run_metrics and "solid_external_work_final" in run_metrics:
@@ -168,6 +203,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("out_dir")
     parser.add_argument("--peak", action="append", default=[], metavar="COLUMN")
+    parser.add_argument("--permanent", action="append", default=[], metavar="COLUMN")
     parser.add_argument("--reference")
     parser.add_argument("--plot")
     parser.add_argument("--column")
@@ -178,7 +214,7 @@ def main(argv=None):
     summary = json.loads(summary_path.read_text())
     history = read_history(out / "history.csv")
     try:
-        metrics = report(summary, history, args.peak)
+        metrics = report(summary, history, args.peak, args.permanent)
     except KeyError as error:
         print(f"coupled_report: {error.args[0]}", file=sys.stderr)
         return 2

@@ -36,7 +36,7 @@ STATUS_OF_EXIT = {EXIT_OK: "ok", EXIT_BAD_INPUT: "bad_input", EXIT_NUMERICAL: "n
                   EXIT_LOST: "participant_lost"}
 
 TOP_LEVEL_KEYS = ["name", "description", "time", "effects", "fluid", "structure", "coupling", "report"]
-REPORT_KEYS = ["peaks", "reference", "plot_column"]
+REPORT_KEYS = ["peaks", "permanent", "reference", "plot_column"]
 TIME_KEYS_POSITIVE = ["dt_min", "dt_max", "output_interval"]
 KNOWN_SOLVERS = {"fluid": ["fluid_pfem", "mock_fluid"], "structure": ["solid_fem", "mock_structure"]}
 DEFAULT_SOLVER = {"fluid": "fluid_pfem", "structure": "solid_fem"}
@@ -167,9 +167,10 @@ def validate_report(scene):
     for key in report:
         if key not in REPORT_KEYS:
             bad(f"report.{key}", f"unknown key; expected one of {', '.join(REPORT_KEYS)}")
-    peaks = report.get("peaks", [])
-    if not isinstance(peaks, list) or not all(isinstance(c, str) and c for c in peaks):
-        bad("report.peaks", f"expected a list of history.csv column names, got {json.dumps(peaks)}")
+    for key in ("peaks", "permanent"):
+        columns = report.get(key, [])
+        if not isinstance(columns, list) or not all(isinstance(c, str) and c for c in columns):
+            bad(f"report.{key}", f"expected a list of history.csv column names, got {json.dumps(columns)}")
     for key in ("reference", "plot_column"):
         if key in report and not (isinstance(report[key], str) and report[key]):
             bad(f"report.{key}", f"expected a non-empty string, got {json.dumps(report[key])}")
@@ -824,6 +825,8 @@ def report(scene, scene_path, out_dir, coupled):
     command = [sys.executable, str(ROOT / "tools" / "coupled_report.py"), str(out_dir)]
     for column in block.get("peaks", []):
         command += ["--peak", column]
+    for column in block.get("permanent", []):
+        command += ["--permanent", column]
     if "plot_column" in block:
         command += ["--plot", str(out_dir / f"{block['plot_column']}.png"), "--column", block["plot_column"]]
     if "reference" in block:

@@ -63,5 +63,31 @@ class CoupledEnergyReport(unittest.TestCase):
         self.assertGreater(cr.report(summary, {"time": []}, [])["interface_work_mismatch"], 0.7)
 
 
+class PermanentValue(unittest.TestCase):
+    def test_mean_of_the_elastic_vibration_after_plastic_flow_stops(self):
+        # u = -0.08 + 0.002 cos(2 pi t / T) once the plastic dissipation has stopped growing at t = 5 (T = 2): the
+        # window is [5, 12], 3.5 periods; the time-weighted mean is -0.08 (to the trapezoid rule's error), the
+        # amplitude 0.002.
+        import math
+        times = [0.01 * i for i in range(1201)]
+        values = [(-0.016 * t) if t < 5 else -0.08 + 0.002 * math.cos(2 * math.pi * (t - 5) / 2) for t in times]
+        plastic = [min(t, 5.0) for t in times]
+        m = cr.permanent(times, values, plastic)
+        self.assertTrue(m["reached"])
+        self.assertAlmostEqual(m["from"], 5.0, places=9)
+        self.assertAlmostEqual(m[""], -0.08, delta=1e-5)
+        self.assertAlmostEqual(m["amplitude"], 0.002, delta=1e-6)
+        self.assertEqual(m["cycles"], 3.5)
+
+    def test_not_reached_while_the_panel_still_deforms(self):
+        times = [0.01 * i for i in range(501)]
+        values = [-0.016 * t for t in times]
+        self.assertEqual(cr.permanent(times, values, [t for t in times]), {"reached": False})
+        summary = {"metrics": {}}
+        m = cr.report(summary, {"time": times, "u": values, "plastic_dissipation": list(times)}, [], ["u"])
+        self.assertEqual(m["u_permanent_reached"], False)
+        self.assertNotIn("u_permanent", m)
+
+
 if __name__ == "__main__":
     unittest.main()
