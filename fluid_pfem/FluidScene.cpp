@@ -52,6 +52,11 @@ void readSolver(const JsonView& fluid, FluidScene& s) {
   s.solver.scheme = fluid.choice("scheme", "fractional_step", {"fractional_step", "monolithic"}) == "monolithic"
                         ? FluidScheme::Monolithic
                         : FluidScheme::FractionalStep;
+  const std::string preconditioner =
+      fluid.choice("split_preconditioner", "surface_schur", {"surface_schur", "lumped_schur", "compact"});
+  s.solver.splitPreconditioner = preconditioner == "compact"        ? SplitPreconditioner::Compact
+                                 : preconditioner == "lumped_schur" ? SplitPreconditioner::LumpedSchur
+                                                                    : SplitPreconditioner::SurfaceSchur;
   if (auto picard = fluid.optionalObject("picard")) {
     picard->allowOnly({"tolerance", "max_iterations", "configuration"});
     s.solver.midpointGeometry = picard->choice("configuration", "end_of_step", {"end_of_step", "midpoint"}) == "midpoint";
@@ -209,7 +214,7 @@ FluidScene readFluidScene(const Json& scene) {
   s.name = root.string("name");
   s.time = readTime(root.object("time"));
   const JsonView fluid = root.object("fluid");
-  fluid.allowOnly({"solver", "scheme", "bodies", "walls", "gravity", "surface_pressure", "wall_slip", "picard", "alpha",
+  fluid.allowOnly({"solver", "scheme", "split_preconditioner", "bodies", "walls", "gravity", "surface_pressure", "wall_slip", "picard", "alpha",
                    "free_surface", "volume_correction", "remesh", "probes", "target", "steady", "front"});
   s.geometry = readFluidGeometry(fluid);
   readWallFlags(fluid, s);

@@ -29,7 +29,9 @@ void shape(Eigen::SparseMatrix<double>& m, int rows, int cols, int nnz) {
 bool PressureSplit::setup(const SparseMatrix& K, const std::vector<char>& isPressure, const std::vector<Vec2>& x,
                           const std::vector<std::array<int, 3>>& triangles, const std::vector<double>& elementDensity,
                           const std::vector<int>& nodePressure, double dt, double* analysisSeconds,
-                          double* factorSeconds, const std::vector<double>& boundaryDiagonal) {
+                          double* factorSeconds, const std::vector<double>& boundaryDiagonal,
+                          const Eigen::VectorXd* predictorDiagonal, const std::vector<char>& wideNodes,
+                          const std::vector<char>& wideUnknowns) {
   const int n = static_cast<int>(K.cols());
   m_isPressure = isPressure;
   m_velocity.clear();
@@ -77,8 +79,54 @@ bool PressureSplit::setup(const SparseMatrix& K, const std::vector<char>& isPres
     }
   }
 
-  // Pressure Laplacian P = sum_e (dt / rho_e) A_e gradN_b . gradN_c on the pp pattern.
   if (!m_hasPressure) return true;
+  if (predictorDiagonal) {
+    // The Schur complement of the lumped-inertia system, P = G^T A_d^-1 G + S (G = -K_vp, S = -K_pp symmetrized):
+    // exact for an inviscid step (A = A_d) with D = G^T, and at a weak free surface it holds the boundary part of
+    // the pressure gradient that the compact Laplacian misses. Values of K's blocks as they are now.
+    splitBlocks(K, *predictorDiagonal);
+    SparseMatrix pp = m_laplacian;  // the pp pattern; its values: -K_pp
+    const double* kValues = K.valuePtr();
+    double* ppValues = pp.valuePtr();
+    for (int c = 0; c < n; ++c)
+      if (kind[c])
+        for (int k = outer[c]; k < outer[c + 1]; ++k)
+          if (kind[inner[k]]) *ppValues++ = -kValues[k];
+    if (wideUnknowns.empty()) {
+      const SparseMatrix ppT = pp.transpose();
+      const SparseMatrix gradientT = m_gradient.transpose();
+      m_laplacian = gradientT * m_inverseDiagonal.asDiagonal() * m_gradient;
+      m_laplacian += 0.5 * (pp + ppT);
+    } else {
+      // Hybrid, a sum of positive semi-definite parts: the lumped-Schur terms G_a^T G_a / A_a of the velocity
+      // unknowns a of `wideNodes` (the free surface and its first ring, where the compact operator misses the weak
+      // surface pressure's boundary term), S there, and the compact Laplacian of the elements not wholly made of
+      // such nodes. Only those rows of the gradient enter the product: its cost is that of the surface layer.
+      buildCompactLaplacian(x, triangles, elementDensity, nodePressure, dt, {}, &wideNodes);
+      SparseMatrix gradientNear = m_gradient;
+      gradientNear.prune([&](Eigen::Index r, Eigen::Index, double) { return wideUnknowns[m_velocity[r]] != 0; });
+      const SparseMatrix gradientNearT = gradientNear.transpose();
+      std::vector<char> near(np, 0);
+      for (int i = 0; i < np; ++i) near[i] = wideUnknowns[m_pressure[i]];
+      pp.prune([&](Eigen::Index r, Eigen::Index c, double) { return near[r] && near[c]; });
+      const SparseMatrix ppT = pp.transpose();
+      m_laplacian += gradientNearT * m_inverseDiagonal.asDiagonal() * gradientNear;
+      m_laplacian += 0.5 * (pp + ppT);
+    }
+    m_laplacian.prune(0.0);
+    m_laplacian.makeCompressed();
+  } else {
+    buildCompactLaplacian(x, triangles, elementDensity, nodePressure, dt, boundaryDiagonal);
+  }
+  return factorizeLaplacian(analysisSeconds, factorSeconds);
+}
+
+void PressureSplit::buildCompactLaplacian(const std::vector<Vec2>& x, const std::vector<std::array<int, 3>>& triangles,
+                                          const std::vector<double>& elementDensity,
+                                          const std::vector<int>& nodePressure, double dt,
+                                          const std::vector<double>& boundaryDiagonal,
+                                          const std::vector<char>* skipNodes) {
+  // Pressure Laplacian P = sum_e (dt / rho_e) A_e gradN_b . gradN_c on the pp pattern.
   double* values = m_laplacian.valuePtr();
   std::fill(values, values + m_laplacian.nonZeros(), 0.0);
   const int* pOuter = m_laplacian.outerIndexPtr();
@@ -93,6 +141,7 @@ bool PressureSplit::setup(const SparseMatrix& K, const std::vector<char>& isPres
       any = any || g >= 0;
     }
     if (!any) continue;
+    if (skipNodes && (*skipNodes)[t[0]] && (*skipNodes)[t[1]] && (*skipNodes)[t[2]]) continue;
     const TriangleGeometry geo = triangleGeometry(x[t[0]], x[t[1]], x[t[2]]);
     const double factor = dt / elementDensity[e] * geo.area;
     for (int b = 0; b < 3; ++b) {
@@ -112,7 +161,13 @@ bool PressureSplit::setup(const SparseMatrix& K, const std::vector<char>& isPres
     const int* pos = std::lower_bound(pInner + pOuter[c], pInner + pOuter[c + 1], c);
     values[pos - pInner] += boundaryDiagonal[a];
   }
-  m_cholesky.cholmod().print = 1;  // a singular Laplacian is reported through the status, not printed as a warning
+}
+
+bool PressureSplit::factorizeLaplacian(double* analysisSeconds, double* factorSeconds) {
+  const int np = static_cast<int>(m_laplacian.cols());
+  const int* pOuter = m_laplacian.outerIndexPtr();
+  const int* pInner = m_laplacian.innerIndexPtr();
+  m_cholesky.cholmod().print = 0;  // a singular or indefinite operator is reported through the status, not printed
   // The symbolic analysis (AMD ordering, elimination tree) is kept while the pattern repeats (a fluid at rest, or
   // steps whose remeshing kept the connectivity).
   const bool samePattern =

@@ -52,11 +52,18 @@ class PressureSplit {
   /// each node, -1 where p is prescribed). Builds the block patterns, analyzes and factorizes P. Returns false if
   /// P cannot be factorized (a fluid region without a free surface: pressure defined up to a constant).
   /// `boundaryDiagonal` (per node, optional): added to P's diagonal at the node's pressure unknown (the weak surface
-  /// pressure's boundary part of the Schur complement, docs/fluid.md "Mass").
+  /// pressure's boundary part of the Schur complement, docs/fluid.md "Mass"). With `predictorDiagonal` (A_d per
+  /// unknown, K's current values) P is instead the Schur complement of the lumped-inertia system,
+  /// G^T A_d^-1 G + S from K's blocks (wider stencil, exact for an inviscid step; `boundaryDiagonal` unused); with
+  /// `wideNodes` (per node) and `wideUnknowns` (per unknown: the velocity and pressure unknowns of those nodes) too,
+  /// the hybrid: those terms for the wide unknowns only, plus the compact Laplacian of the elements not wholly made
+  /// of wide nodes (PspgSolver: the free surface and its first ring).
   bool setup(const SparseMatrix& K, const std::vector<char>& isPressure, const std::vector<Vec2>& x,
              const std::vector<std::array<int, 3>>& triangles, const std::vector<double>& elementDensity,
              const std::vector<int>& nodePressure, double dt, double* analysisSeconds, double* factorSeconds,
-             const std::vector<double>& boundaryDiagonal = {});
+             const std::vector<double>& boundaryDiagonal = {},
+             const Eigen::VectorXd* predictorDiagonal = nullptr, const std::vector<char>& wideNodes = {},
+             const std::vector<char>& wideUnknowns = {});
 
   /// Solve K u = b (K with setup()'s pattern, new values) by BiCGSTAB preconditioned by the split, from the initial
   /// guess in u, with the predictor's diagonal A_d (per unknown; read at the velocity unknowns: the lumped mass / dt), until |b - K u| <= tolerance |b| with the continuity rows weighted by `continuityScale` (makes a
@@ -75,6 +82,15 @@ class PressureSplit {
   int analyses() const { return m_analyses; }
 
  private:
+  /// The compact Laplacian sum_e (dt / rho_e) A_e gradN gradN^T (+ boundaryDiagonal) on the pp pattern, leaving out
+  /// the elements whose three nodes are in `skipNodes`.
+  void buildCompactLaplacian(const std::vector<Vec2>& x, const std::vector<std::array<int, 3>>& triangles,
+                             const std::vector<double>& elementDensity, const std::vector<int>& nodePressure,
+                             double dt, const std::vector<double>& boundaryDiagonal,
+                             const std::vector<char>* skipNodes = nullptr);
+  /// Analyze (when the pattern changed) and factorize m_laplacian; false if CHOLMOD fails.
+  bool factorizeLaplacian(double* analysisSeconds, double* factorSeconds);
+
   /// Copy the values of K's off-diagonal blocks and the inverse predictor diagonal (every Picard iteration).
   void splitBlocks(const SparseMatrix& K, const Eigen::VectorXd& predictorDiagonal);
 

@@ -379,6 +379,16 @@ bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh,
                             const std::vector<FluidProperties>& bodies, const PspgSettings& settings, double dt,
                             const std::vector<Vec2>& x, int iteration, Eigen::VectorXd& u, PspgStepResult& result) {
   auto start = Clock::now();
+  // Predictor operator: the lumped mass rho A / 3 / dt on this iterate's configuration (the viscous part is left to
+  // the iteration): a rigid motion, whose viscous term vanishes, is then exact in one application.
+  m_predictorDiagonal.setZero(m_unknowns);
+  for (const auto& t : mesh.triangles) {
+    const double area = triangleGeometry(x[t[0]], x[t[1]], x[t[2]]).area;
+    const double m = elementProperties(particles, t, bodies).density * area / 3 / dt;
+    for (int a : t)
+      for (int j = 0; j < 2; ++j)
+        if (m_dofs[a].velocity[j] >= 0) m_predictorDiagonal(m_dofs[a].velocity[j]) += m;
+  }
   if (iteration == 1) {
     // Once per step: the pressure Laplacian on the first iterate's configuration, and the start (v_n, p_n).
     std::vector<double> density(mesh.triangles.size());
@@ -407,9 +417,11 @@ bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh,
     // Weak surface pressure: no node has p prescribed, and the compact Laplacian of a free body is singular (constant
     // mode). The coupled matrix is not (the -G p term of a constant p is the surface load c ∮ N_a n); the
     // preconditioner gets that boundary part of the Schur complement G^T M^-1 G, lumped on its diagonal:
-    // (dt / rho) |∮ N_b n|^2 / (sum_e A_e / 3) at each free-surface node b.
+    // (dt / rho) |∮ N_b n|^2 / (sum_e A_e / 3) at each free-surface node b. (The lumped-Schur operator holds that
+    // term exactly: only the compact one needs it.)
     std::vector<double> boundaryDiagonal;
-    if (settings.surfacePressureMode == SurfacePressureMode::Weak) {
+    if (settings.surfacePressureMode == SurfacePressureMode::Weak &&
+        settings.splitPreconditioner == SplitPreconditioner::Compact) {
       std::vector<Vec2> normalLength(particles.size(), Vec2::Zero());
       std::vector<double> lumpedArea(particles.size(), 0.0), lumpedDensity(particles.size(), 0.0);
       for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
@@ -432,9 +444,26 @@ bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh,
         if (lumpedArea[a] > 0)
           boundaryDiagonal[a] = dt * normalLength[a].squaredNorm() / lumpedDensity[a];  // (dt/rho) |nL|^2 / A_b
     }
+    std::vector<char> wideNodes, wideUnknowns;
+    if (settings.splitPreconditioner == SplitPreconditioner::SurfaceSchur) {
+      wideNodes.assign(particles.size(), 0);
+      for (const auto& t : mesh.triangles)
+        if (mesh.freeSurface[t[0]] || mesh.freeSurface[t[1]] || mesh.freeSurface[t[2]])
+          for (int a : t) wideNodes[a] = 1;
+      wideUnknowns.assign(m_unknowns, 0);
+      for (std::size_t a = 0; a < particles.size(); ++a) {
+        if (!wideNodes[a]) continue;
+        const NodeDofs& d = m_dofs[a];
+        if (d.pressure >= 0) wideUnknowns[d.pressure] = 1;
+        for (int j = 0; j < 2; ++j)
+          if (d.velocity[j] >= 0) wideUnknowns[d.velocity[j]] = 1;
+      }
+    }
     const double timedBefore = result.timings.analysis + result.timings.factorization;
     const bool ready = m_split.setup(m_matrix, m_isPressure, x, mesh.triangles, density, nodePressure, dt,
-                                     &result.timings.analysis, &result.timings.factorization, boundaryDiagonal);
+                                     &result.timings.analysis, &result.timings.factorization, boundaryDiagonal,
+                                     settings.splitPreconditioner != SplitPreconditioner::Compact ? &m_predictorDiagonal : nullptr,
+                                     wideNodes, wideUnknowns);
     // The split's pattern work (block patterns, the Laplacian's values) counts as assembly.
     result.timings.assembly +=
         secondsSince(start) - (result.timings.analysis + result.timings.factorization - timedBefore);
@@ -449,16 +478,6 @@ bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh,
   // The linear residual relative to the right-hand side (momentum rows ~ M v_n / dt): 1e-6 of the Picard tolerance,
   // so that exact discrete solutions (free fall, hydrostatics) stay exact to ~1e-12 as with the LU.
   const double tolerance = std::max(1e-6 * settings.picardTolerance, 1e-14);
-  // Predictor operator: the lumped mass rho A / 3 / dt on this iterate's configuration (the viscous part is left to
-  // the iteration): a rigid motion, whose viscous term vanishes, is then exact in one application.
-  m_predictorDiagonal.setZero(m_unknowns);
-  for (const auto& t : mesh.triangles) {
-    const double area = triangleGeometry(x[t[0]], x[t[1]], x[t[2]]).area;
-    const double m = elementProperties(particles, t, bodies).density * area / 3 / dt;
-    for (int a : t)
-      for (int j = 0; j < 2; ++j)
-        if (m_dofs[a].velocity[j] >= 0) m_predictorDiagonal(m_dofs[a].velocity[j]) += m;
-  }
   const int its =
       m_split.solve(m_matrix, m_rhs, m_predictorDiagonal, u, tolerance, kSplitMaxIterations, m_continuityScale);
   result.timings.solve += secondsSince(start);

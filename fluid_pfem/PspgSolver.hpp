@@ -32,6 +32,15 @@ enum class FluidScheme {
   FractionalStep,  ///< pressure split: lumped predictor, CHOLMOD pressure Poisson, correction (FractionalStep.hpp)
 };
 
+/// The fractional step's pressure operator (scene `fluid.split_preconditioner`, docs/fluid.md "Fractional step").
+enum class SplitPreconditioner {
+  SurfaceSchur,  ///< the compact Laplacian, with the lumped-Schur entries between the free-surface nodes and their
+                 ///< first ring (where the compact one misses the weak surface pressure's boundary term)
+  LumpedSchur,   ///< G^T A_d^-1 G + S from the assembled blocks: the Schur complement of the lumped-inertia system
+                 ///< everywhere (exact for an inviscid step; a wider stencil, more Cholesky fill)
+  Compact,       ///< sum_e (dt/rho) A_e gradN gradN^T (+ a lumped weak-surface boundary term): the classical choice
+};
+
 /// How p = p_ext is imposed at free-surface nodes (docs/fluid.md "Mass").
 enum class SurfacePressureMode {
   Strong,  ///< p = p_ext at every free-surface node, which has no pressure unknown and no continuity row
@@ -41,6 +50,7 @@ enum class SurfacePressureMode {
 
 struct PspgSettings {
   FluidScheme scheme = FluidScheme::Monolithic;
+  SplitPreconditioner splitPreconditioner = SplitPreconditioner::SurfaceSchur;
   double picardTolerance = 1e-6;  ///< converged when |dv| <= tol (|v| + N^(1/2) h_mean / dt)
   int picardMaxIterations = 25;
   bool freeSlip = false;          ///< walls constrain the normal velocity only

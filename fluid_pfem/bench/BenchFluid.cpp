@@ -2,7 +2,11 @@
 // (issue 3 "Speed"; docs/performance.md "Fluid"). Column W x 2W (W = 0.146 m) at the left wall of a tank 4W
 // wide; h chosen so that the column holds about N particles; dt = 1e-3 s scaled with h.
 //
-//   bench_fluid [--sizes 1000,4000,16000,64000] [--steps 5] [--remesh-only] [--solver monolithic|fractional_step|both]
+//   bench_fluid [--sizes 1000,4000,16000,64000] [--steps 5] [--remesh-only]
+//               [--solver monolithic|fractional_step|compact|lumped_schur|split|both|all]
+//               (both = default: monolithic and the default fractional step side by side; split = the fractional
+//               step with its three pressure operators, fluid.split_preconditioner compact / lumped_schur /
+//               surface_schur; all = the four)
 //   bench_fluid --flow SECONDS [--h H] [--solver monolithic|fractional_step]
 //
 // Per size (medians over the steps): remesh split into triangulation / alpha shape and boundary / add-remove, the bare CGAL Delaunay of
@@ -55,6 +59,20 @@ double cpuSeconds() {
 }
 
 const char* schemeName(FluidScheme s) { return s == FluidScheme::Monolithic ? "monolithic" : "fractional_step"; }
+
+/// A solver variant of the table: the scheme and, for the fractional step, its pressure operator.
+struct Variant {
+  FluidScheme scheme = FluidScheme::FractionalStep;
+  SplitPreconditioner preconditioner = SplitPreconditioner::SurfaceSchur;
+};
+const char* variantName(const Variant& v) {
+  if (v.scheme == FluidScheme::Monolithic) return "monolithic";
+  switch (v.preconditioner) {
+    case SplitPreconditioner::Compact: return "fractional_step, split_preconditioner compact";
+    case SplitPreconditioner::LumpedSchur: return "fractional_step, split_preconditioner lumped_schur";
+    default: return "fractional_step, split_preconditioner surface_schur (default)";
+  }
+}
 
 FluidGeometry damBreak(double h) {
   const double w = 0.146;
@@ -116,7 +134,7 @@ std::array<double, 3> areaByWallVertices(const Particles& particles, const Fluid
 
 /// Area budget of a dam-break flow: solver part, remeshing part (alpha shape, addition/removal).
 /// Remesh + step `steps` times at size `target` with one solver; medians of the parts.
-Row measureSize(double w, long target, int steps, bool remeshOnly, FluidScheme scheme) {
+Row measureSize(double w, long target, int steps, bool remeshOnly, Variant variant) {
   const double h = w * std::sqrt(2.0 / static_cast<double>(target));
   const double dt = 1e-3 * h / (w / 20);
   Particles particles;
@@ -128,7 +146,8 @@ Row measureSize(double w, long target, int steps, bool remeshOnly, FluidScheme s
   remesh(particles, mesh, remeshSettings);
   const std::vector<FluidProperties> bodies = {{1000, 1e-3}};
   PspgSettings solverSettings;
-  solverSettings.scheme = scheme;
+  solverSettings.scheme = variant.scheme;
+  solverSettings.splitPreconditioner = variant.preconditioner;
   PspgSolver solver;
   Row row;
   // Per-step samples; the table shows medians (robust to a shared, loaded machine).
@@ -151,7 +170,7 @@ Row measureSize(double w, long target, int steps, bool remeshOnly, FluidScheme s
     const PspgStepResult r = solver.step(particles, mesh, bodies, solverSettings, dt);
     const double total = remeshCpu + cpuSeconds() - c2;
     if (r.status != pfsi::SolveStatus::Converged) {
-      std::fprintf(stderr, "N=%ld %s step %d: %s %s\n", target, schemeName(scheme), s, pfsi::toString(r.status),
+      std::fprintf(stderr, "N=%ld %s step %d: %s %s\n", target, variantName(variant), s, pfsi::toString(r.status),
                    r.message.c_str());
       ++row.failures;
     }
@@ -246,7 +265,11 @@ int main(int argc, char** argv) {
   std::vector<long> sizes = {1000, 4000, 16000, 64000};
   int steps = 5;
   bool remeshOnly = false;
-  std::vector<FluidScheme> solverChoice = {FluidScheme::Monolithic, FluidScheme::FractionalStep};
+  const Variant monolithic{FluidScheme::Monolithic, SplitPreconditioner::SurfaceSchur};
+  const Variant split{FluidScheme::FractionalStep, SplitPreconditioner::SurfaceSchur};
+  const Variant lumped{FluidScheme::FractionalStep, SplitPreconditioner::LumpedSchur};
+  const Variant compact{FluidScheme::FractionalStep, SplitPreconditioner::Compact};
+  std::vector<Variant> solverChoice = {monolithic, split};
   double flowTime = 0, flowH = 0.146 / 20;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -263,25 +286,31 @@ int main(int argc, char** argv) {
     else if (arg == "--remesh-only") remeshOnly = true;
     else if (arg == "--solver" && i + 1 < argc) {
       const std::string name = argv[++i];
-      if (name == "monolithic") solverChoice = {FluidScheme::Monolithic};
-      else if (name == "fractional_step") solverChoice = {FluidScheme::FractionalStep};
-      else if (name == "both") solverChoice = {FluidScheme::Monolithic, FluidScheme::FractionalStep};
+      if (name == "monolithic") solverChoice = {monolithic};
+      else if (name == "fractional_step") solverChoice = {split};
+      else if (name == "compact") solverChoice = {compact};
+      else if (name == "lumped_schur") solverChoice = {lumped};
+      else if (name == "split") solverChoice = {compact, lumped, split};
+      else if (name == "both") solverChoice = {monolithic, split};
+      else if (name == "all") solverChoice = {monolithic, compact, lumped, split};
       else {
-        std::fprintf(stderr, "--solver: got \"%s\", expected monolithic, fractional_step or both\n", name.c_str());
+        std::fprintf(stderr, "--solver: got \"%s\", expected monolithic, fractional_step, compact, lumped_schur, split, both or all\n",
+                     name.c_str());
         return 2;
       }
     } else {
       std::fprintf(stderr,
                    "usage: bench_fluid [--sizes 1000,4000,16000,64000] [--steps 5] [--remesh-only]"
-                   " [--solver monolithic|fractional_step|both]\n"
+                   " [--solver monolithic|fractional_step|compact|lumped_schur|split|both|all]\n"
                    "       bench_fluid --flow SECONDS [--h H] [--solver monolithic|fractional_step]\n");
       return 2;
     }
   }
-  if (flowTime > 0) return runFlow(flowTime, flowH, solverChoice.size() == 1 ? solverChoice[0] : PspgSettings{}.scheme);
+  if (flowTime > 0)
+    return runFlow(flowTime, flowH, solverChoice.size() == 1 ? solverChoice[0].scheme : PspgSettings{}.scheme);
   const double w = 0.146;
   // One forked child per (size, solver): its own peak memory, and a crash or failure of one cannot spoil the others.
-  auto measure = [&](long target, FluidScheme scheme) {
+  auto measure = [&](long target, Variant scheme) {
     Row row;
     int fd[2];
     if (pipe(fd) != 0) return row;
@@ -300,15 +329,15 @@ int main(int argc, char** argv) {
     if (got != static_cast<ssize_t>(sizeof row)) row.failures = -1;
     return row;
   };
-  std::vector<FluidScheme> schemes = solverChoice;
-  if (remeshOnly) schemes = {FluidScheme::Monolithic};
+  std::vector<Variant> schemes = solverChoice;
+  if (remeshOnly) schemes = {monolithic};
   std::vector<std::vector<Row>> rowsByScheme(schemes.size());
   for (const long target : sizes)
     for (std::size_t k = 0; k < schemes.size(); ++k) rowsByScheme[k].push_back(measure(target, schemes[k]));
 
   std::printf("dam break, %d step(s) per size, CPU ms per step (medians)\n", steps);
   for (std::size_t k = 0; k < schemes.size(); ++k) {
-    std::printf("%s%s\n", remeshOnly ? "remeshing only" : "solver ", remeshOnly ? "" : schemeName(schemes[k]));
+    std::printf("%s%s\n", remeshOnly ? "remeshing only" : "solver ", remeshOnly ? "" : variantName(schemes[k]));
     std::printf("%9s %8s %8s %8s %8s %8s %7s", "particles", "triang", "alpha", "add/rm", "remesh", "bareDT", "ratio");
     if (!remeshOnly)
       std::printf(" %9s %9s %8s %9s %7s %7s %5s", "assembly", "linsolve", "other", "step", "picard", "krylov", "fail");
@@ -332,11 +361,15 @@ int main(int argc, char** argv) {
       std::printf("\n");
     }
   }
-  if (!remeshOnly && schemes.size() == 2) {
-    std::printf("step time ratio monolithic / fractional_step:");
-    for (std::size_t i = 0; i < rowsByScheme[0].size(); ++i)
-      std::printf(" %.2f", rowsByScheme[1][i].step > 0 ? rowsByScheme[0][i].step / rowsByScheme[1][i].step : 0.0);
-    std::printf("\n");
+  // Each variant's step time against the last one's (the default fractional step in `both`, `split` and `all`).
+  if (!remeshOnly && schemes.size() >= 2) {
+    const std::vector<Row>& last = rowsByScheme.back();
+    for (std::size_t k = 0; k + 1 < schemes.size(); ++k) {
+      std::printf("step time ratio %s / %s:", variantName(schemes[k]), variantName(schemes.back()));
+      for (std::size_t i = 0; i < last.size(); ++i)
+        std::printf(" %.2f", last[i].step > 0 ? rowsByScheme[k][i].step / last[i].step : 0.0);
+      std::printf("\n");
+    }
   }
   return 0;
 }

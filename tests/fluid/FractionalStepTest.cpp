@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 
 #include "GridMesh.hpp"
 #include "fluid_pfem/FractionalStep.hpp"
@@ -108,6 +109,48 @@ TEST(FractionalStep, PressureLaplacianIsExactOnLinearAndQuadraticFields) {
   EXPECT_NEAR((q - quadratic).norm(), 0, 1e-10 * quadratic.norm());
 }
 
+TEST(FractionalStep, LumpedSchurSplitIsTheExactInverseOfAnInviscidSystem) {
+  // K = [A_d, -G; -G^T, -S] with A_d diagonal (the lumped inertia), G a 6 x 3 gradient block and S SPD (PSPG):
+  // with the lumped-Schur operator P = G^T A_d^-1 G + S the split's block factorization is exact, so one
+  // application inverts K (to round-off) and BiCGSTAB stops after its first iteration.
+  const int nv = 6, np = 3, n = nv + np;
+  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(n, n);
+  const double ad[nv] = {2.0, 3.0, 2.5, 4.0, 1.5, 3.5};
+  const double g[nv][np] = {{1, 0, 0.5}, {-1, 0.3, 0}, {0, 1, -0.2}, {0.4, -1, 0}, {0, 0.2, 1}, {-0.6, 0, -1}};
+  const double sv[np][np] = {{0.5, 0.1, 0}, {0.1, 0.4, 0.05}, {0, 0.05, 0.6}};
+  for (int i = 0; i < nv; ++i) dense(i, i) = ad[i];
+  for (int i = 0; i < nv; ++i)
+    for (int j = 0; j < np; ++j) {
+      dense(i, nv + j) = -g[i][j];
+      dense(nv + j, i) = -g[i][j];
+    }
+  for (int i = 0; i < np; ++i)
+    for (int j = 0; j < np; ++j) dense(nv + i, nv + j) = -sv[i][j];
+  const Eigen::SparseMatrix<double> K = dense.sparseView();
+  std::vector<char> isPressure(n, 0);
+  for (int j = 0; j < np; ++j) isPressure[nv + j] = 1;
+  Eigen::VectorXd predictor = Eigen::VectorXd::Zero(n);
+  for (int i = 0; i < nv; ++i) predictor(i) = ad[i];
+  PressureSplit split;
+  double analysis = 0, factorization = 0;
+  ASSERT_TRUE(split.setup(K, isPressure, {}, {}, {}, {}, 1e-3, &analysis, &factorization, {}, &predictor));
+  Eigen::MatrixXd expected = Eigen::MatrixXd::Zero(np, np);
+  for (int a = 0; a < np; ++a)
+    for (int b = 0; b < np; ++b) {
+      expected(a, b) = sv[a][b];
+      for (int i = 0; i < nv; ++i) expected(a, b) += g[i][a] * g[i][b] / ad[i];
+    }
+  EXPECT_NEAR((Eigen::MatrixXd(split.laplacian()) - expected).norm(), 0, 1e-14 * expected.norm());
+  Eigen::VectorXd u(n);
+  for (int i = 0; i < n; ++i) u(i) = std::sin(1.0 + i);
+  const Eigen::VectorXd b = K * u;
+  Eigen::VectorXd solved = split.apply(b);
+  EXPECT_NEAR((solved - u).norm(), 0, 1e-12 * u.norm());
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  EXPECT_EQ(split.solve(K, b, predictor, x, 1e-12, 50, 1.0), 1);
+  EXPECT_NEAR((x - u).norm(), 0, 1e-10 * u.norm());
+}
+
 TEST(FractionalStep, HydrostaticColumnIsExactFromZeroPressure) {
   const int nx = 6, ny = 10;
   const double h = 0.05, rho = 1000, g = 9.81, H = ny * h, W = nx * h;
@@ -190,6 +233,44 @@ TEST(FractionalStep, ConvergesToTheMonolithicSolution) {
   EXPECT_LT(d.velocity, 1e-8);
   EXPECT_LT(d.pressure, 1e-8);
   EXPECT_LT(d.force, 1e-7);
+}
+
+TEST(FractionalStep, SchurOperatorsReachTheSameSolutionAndTheSurfaceOnesIterateLess) {
+  // A 12 x 10 block with a free top (weak surface pressure, the default) falling onto a floor between two walls, one
+  // step: the three pressure operators of the split reach the same fixed point (the BiCGSTAB tolerance is 1e-6 of
+  // the Picard tolerance whatever the preconditioner), and the two that hold the weak surface pressure's boundary
+  // term need fewer BiCGSTAB iterations than the compact Laplacian with its lumped boundary diagonal.
+  Particles start;
+  FluidMesh mesh;
+  test::makeGrid(12, 10, 0.05, {true, true, true, false}, start, mesh);
+  for (std::size_t a = 0; a < start.size(); ++a)
+    if (!start.isWall(a)) start.v[a] = Vec2(0.2 * start.x[a].y(), -2.0);
+  std::map<SplitPreconditioner, PspgStepResult> results;
+  std::map<SplitPreconditioner, Particles> ends;
+  for (SplitPreconditioner pre :
+       {SplitPreconditioner::Compact, SplitPreconditioner::LumpedSchur, SplitPreconditioner::SurfaceSchur}) {
+    Particles particles = start;
+    PspgSettings settings = splitSettings();
+    settings.splitPreconditioner = pre;
+    PspgSolver solver;
+    results[pre] = solver.step(particles, mesh, {{1000, 1e-3}}, settings, 2e-3);
+    ASSERT_EQ(results[pre].status, SolveStatus::Converged) << results[pre].message;
+    ends[pre] = particles;
+  }
+  const Particles& reference = ends[SplitPreconditioner::Compact];
+  double pMax = 0;
+  for (double p : reference.p) pMax = std::max(pMax, std::abs(p));
+  for (SplitPreconditioner pre : {SplitPreconditioner::LumpedSchur, SplitPreconditioner::SurfaceSchur})
+    for (std::size_t a = 0; a < reference.size(); ++a) {
+      EXPECT_NEAR((ends[pre].v[a] - reference.v[a]).norm(), 0, 1e-8 * 2.0) << a;
+      EXPECT_NEAR(ends[pre].p[a], reference.p[a], 1e-8 * pMax) << a;
+    }
+  const int compact = results[SplitPreconditioner::Compact].linearIterations;
+  EXPECT_LT(results[SplitPreconditioner::SurfaceSchur].linearIterations, compact);
+  EXPECT_LT(results[SplitPreconditioner::LumpedSchur].linearIterations, compact);
+  RecordProperty("bicgstab_compact", compact);
+  RecordProperty("bicgstab_surface_schur", results[SplitPreconditioner::SurfaceSchur].linearIterations);
+  RecordProperty("bicgstab_lumped_schur", results[SplitPreconditioner::LumpedSchur].linearIterations);
 }
 
 TEST(FractionalStep, MomentumLostByTheFluidIsTheImpulseOnTheWalls) {
