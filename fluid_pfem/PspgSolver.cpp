@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <map>
 
 #include "fluid_pfem/FluidMeasures.hpp"
 #include "fluid_pfem/PspgElement.hpp"
@@ -25,18 +24,41 @@ double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
+/// The edges in exactly one kept triangle, as sorted (min, max) node pairs (a sort of the 3E edges: no map nodes).
+std::vector<std::pair<int, int>> singleEdges(const FluidMesh& mesh) {
+  std::vector<std::pair<int, int>> all;
+  all.reserve(3 * mesh.triangles.size());
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const int a = t[k], b = t[(k + 1) % 3];
+      all.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  std::sort(all.begin(), all.end());
+  std::vector<std::pair<int, int>> single;
+  for (std::size_t i = 0; i < all.size();) {
+    std::size_t j = i + 1;
+    while (j < all.size() && all[j] == all[i]) ++j;
+    if (j - i == 1) single.push_back(all[i]);
+    i = j;
+  }
+  return single;
+}
+
+bool isSingle(const std::vector<std::pair<int, int>>& single, int a, int b) {
+  const std::pair<int, int> key = a < b ? std::pair<int, int>(a, b) : std::pair<int, int>(b, a);
+  return std::binary_search(single.begin(), single.end(), key);
+}
+
 /// Nodal loads of p_ext on the free-surface edges (boundary edges of the kept triangles that are not wall-wall).
 std::vector<Vec2> surfaceLoads(const Particles& particles, const FluidMesh& mesh, const std::vector<Vec2>& x,
                                double surfacePressure) {
   std::vector<Vec2> loads(particles.size(), Vec2::Zero());
   if (surfacePressure == 0) return loads;
-  std::map<std::pair<int, int>, int> edgeCount;
-  for (const auto& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k) ++edgeCount[std::minmax(t[k], t[(k + 1) % 3])];
+  const std::vector<std::pair<int, int>> single = singleEdges(mesh);
   for (const auto& t : mesh.triangles) {
     for (int k = 0; k < 3; ++k) {
       const int a = t[k], b = t[(k + 1) % 3];
-      if (edgeCount[std::minmax(a, b)] != 1 || (particles.isWall(a) && particles.isWall(b))) continue;
+      if (!isSingle(single, a, b) || (particles.isWall(a) && particles.isWall(b))) continue;
       const Vec2 load = edgePressureLoad(x[a], x[b], surfacePressure);
       loads[a] += load;
       loads[b] += load;
@@ -63,14 +85,12 @@ FluidProperties elementProperties(const Particles& particles, const std::array<i
 }
 
 std::vector<Vec2> wallNormals(const Particles& particles, const FluidMesh& mesh) {
-  std::map<std::pair<int, int>, int> edgeCount;
-  for (const auto& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k) ++edgeCount[std::minmax(t[k], t[(k + 1) % 3])];
+  const std::vector<std::pair<int, int>> single = singleEdges(mesh);
   std::vector<Vec2> normals(particles.size(), Vec2::Zero());
   for (const auto& t : mesh.triangles) {
     for (int k = 0; k < 3; ++k) {
       const int a = t[k], b = t[(k + 1) % 3];
-      if (edgeCount[std::minmax(a, b)] != 1 || !particles.isWall(a) || !particles.isWall(b)) continue;
+      if (!particles.isWall(a) || !particles.isWall(b) || !isSingle(single, a, b)) continue;
       const Vec2 d = particles.x[b] - particles.x[a];
       const Vec2 outward = Vec2(d.y(), -d.x()).normalized();
       normals[a] += outward;
@@ -113,14 +133,12 @@ void PspgSolver::numberUnknowns(const Particles& particles, const FluidMesh& mes
   // Free-surface edges (boundary edges of the kept triangles that are not wall-wall) per element, for the penalty.
   m_surfaceEdges.assign(mesh.triangles.size(), 0);
   if (weakSurface) {
-    std::map<std::pair<int, int>, int> edgeCount;
-    for (const auto& t : mesh.triangles)
-      for (int k = 0; k < 3; ++k) ++edgeCount[std::minmax(t[k], t[(k + 1) % 3])];
+    const std::vector<std::pair<int, int>> single = singleEdges(mesh);
     for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
       const auto& t = mesh.triangles[e];
       for (int k = 0; k < 3; ++k) {
         const int a = t[k], b = t[(k + 1) % 3];
-        if (edgeCount[std::minmax(a, b)] == 1 && !(particles.isWall(a) && particles.isWall(b)))
+        if (!(particles.isWall(a) && particles.isWall(b)) && isSingle(single, a, b))
           m_surfaceEdges[e] |= static_cast<unsigned char>(1u << k);
       }
     }
