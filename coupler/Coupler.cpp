@@ -65,15 +65,16 @@ CouplingParticipant& Coupler::call(CouplingParticipant& p) {
 
 CouplingParticipant& Coupler::other(const CouplingParticipant& p) { return &p == &m_fluid ? m_structure : m_fluid; }
 
-template <class Request>
-decltype(auto) Coupler::timed(CouplingParticipant& p, Request&& request) {
+template <class Wait>
+decltype(auto) Coupler::waitOn(CouplingParticipant& p, Wait&& wait) {
+  if (m_sentSinceWait) ++m_timings.roundTrips;
+  m_sentSinceWait = false;
   struct Stopwatch {
     double start;
     double& wait;
     ~Stopwatch() { wait += wallSeconds() - start; }
   } stopwatch{wallSeconds(), &p == &m_fluid ? m_timings.waitFluid : m_timings.waitStructure};
-  ++(&p == &m_fluid ? m_timings.fluidRequests : m_timings.structureRequests);
-  return request(call(p));
+  return wait(call(p));
 }
 
 ExitCode Coupler::run() {
@@ -158,39 +159,42 @@ std::string Coupler::runSteps() {
     ~LoopTimer() { loop = wallSeconds() - start; }
   } loopTimer{loopStart, m_timings.loop};
   std::int64_t step = 0;
-  outputBoth(step, m_time.time());
+  postBoth({protocol::ControlRequest::Kind::Output, step, m_time.time()});
   int retries = 0;
   while (!m_time.finished()) {
     const double t = m_time.time();
     const double dt = m_time.nextDt();
     const Attempt attempt = attemptStep(step + 1, t, dt);
     if (attempt.success) {
-      both({protocol::ControlRequest::Kind::Accept, step + 1});
+      postBoth({protocol::ControlRequest::Kind::Accept, step + 1});
       m_acceleration->acceptStep();
       ++step;
       acceptStep(step, dt, attempt, retries);
       retries = 0;
-      if (m_time.outputDue()) outputBoth(step, m_time.time());
+      if (m_time.outputDue()) postBoth({protocol::ControlRequest::Kind::Output, step, m_time.time()});
       continue;
     }
-    both({protocol::ControlRequest::Kind::Reject, step + 1});
+    postBoth({protocol::ControlRequest::Kind::Reject, step + 1});
     m_acceleration->rejectStep();
     ++m_stats.rejectedSteps;
     ++retries;
     const bool canRetry = m_time.reject(dt, attempt.failure, attempt.failedProcess, attempt.failureCode);
     logWarning("step " + std::to_string(step + 1) + " at t = " + formatNumber(t) + " s rejected (" + attempt.failure +
                "); dt " + formatNumber(dt) + " -> " + formatNumber(0.5 * dt) + " s");
-    if (!canRetry)
+    if (!canRetry) {
+      awaitControls();
       return "time step " + formatNumber(0.5 * dt) +
              " s would be below time.dt_min = " + formatNumber(m_settings.time.dtMin) + " s at t = " + formatNumber(t) +
              " s (last failure: " + attempt.failure + ")";
+    }
   }
+  awaitControls();
   return "";
 }
 
 Coupler::Attempt Coupler::attemptStep(std::int64_t step, double t, double dt) {
   const CouplingSettings& c = m_settings.coupling;
-  both({protocol::ControlRequest::Kind::BeginStep, step, t, dt});
+  postBoth({protocol::ControlRequest::Kind::BeginStep, step, t, dt});
   m_acceleration->beginStep();
   Attempt out;
   Eigen::VectorXd d = predictDisplacement(c.predictor, m_history, dt);
@@ -200,8 +204,7 @@ Coupler::Attempt Coupler::attemptStep(std::int64_t step, double t, double dt) {
     velocity.noalias() = (d - m_history.displacement) / dt;
     fluidInputs["displacement"] = {2, m_mapping->toFluid(d.data())};
     fluidInputs["velocity"] = {2, m_mapping->toFluid(velocity.data())};
-    const protocol::SolveResult fluidResult =
-        timed(m_fluid, [&](CouplingParticipant& p) { return p.solve(step, k, fluidInputs); });
+    const protocol::SolveResult fluidResult = solve(m_fluid, step, k, fluidInputs);
     if (fluidResult.status != SolveStatus::Converged) {
       out.failedProcess = m_fluid.name();
       out.failureCode = participantFailureCode(fluidResult.status, "picard_not_converged");
@@ -212,8 +215,7 @@ Coupler::Attempt Coupler::attemptStep(std::int64_t step, double t, double dt) {
     const protocol::Field& force = requireField(fluidResult, "force", m_mapping->fluidNodes(), m_fluid.name());
     protocol::FieldMap structureInputs;
     structureInputs["force"] = {2, m_mapping->toStructure(force.values)};
-    const protocol::SolveResult structureResult =
-        timed(m_structure, [&](CouplingParticipant& p) { return p.solve(step, k, structureInputs); });
+    const protocol::SolveResult structureResult = solve(m_structure, step, k, structureInputs);
     if (structureResult.status != SolveStatus::Converged) {
       out.failedProcess = m_structure.name();
       out.failureCode = participantFailureCode(structureResult.status, "newton_not_converged");
@@ -253,47 +255,84 @@ Coupler::Attempt Coupler::attemptStep(std::int64_t step, double t, double dt) {
 
 void Coupler::acceptStep(std::int64_t step, double dt, const Attempt& attempt, int retries) {
   const Eigen::VectorXd increment = attempt.displacement - m_history.displacement;
-  m_stats.interfaceWork += attempt.structureForce.dot(increment);
-  if (m_previousForce.size() == increment.size()) m_stats.interfaceWorkPreviousLoad += m_previousForce.dot(increment);
+  AcceptedStep accepted;
+  accepted.work = attempt.structureForce.dot(increment);
+  if (m_previousForce.size() == increment.size()) accepted.workPreviousLoad = m_previousForce.dot(increment);
   m_previousForce = attempt.structureForce;
   m_history.previousDisplacement = m_history.displacement;
   m_history.displacement = attempt.displacement;
   m_history.velocity = attempt.velocity;
   m_history.previousDt = dt;
   m_time.accept(dt);
+  accepted.step = step;
+  accepted.time = m_time.time();
+  accepted.dt = dt;
+  accepted.residual = attempt.residual;
+  accepted.omega = m_acceleration->omega();
+  accepted.iterations = attempt.iterations;
+  accepted.retries = retries;
+  accepted.converged = attempt.converged;
+  accepted.last = m_time.finished();
+  m_unconfirmed = accepted;
+}
+
+void Coupler::recordAccepted(const AcceptedStep& a) {
+  m_stats.interfaceWork += a.work;
+  m_stats.interfaceWorkPreviousLoad += a.workPreviousLoad;
+  m_stats.time = a.time;
   ++m_stats.steps;
-  m_stats.iterationsTotal += attempt.iterations;
-  m_stats.iterationsMax = std::max(m_stats.iterationsMax, attempt.iterations);
-  m_stats.convergedAll = m_stats.convergedAll && attempt.converged;
-  const double omega = m_acceleration->omega();
-  m_csv.row({m_time.time(), dt, static_cast<double>(step), static_cast<double>(attempt.iterations), attempt.residual,
-             omega, static_cast<double>(retries), m_stats.interfaceWork, m_stats.interfaceWorkPreviousLoad});
+  m_stats.iterationsTotal += a.iterations;
+  m_stats.iterationsMax = std::max(m_stats.iterationsMax, a.iterations);
+  m_stats.convergedAll = m_stats.convergedAll && a.converged;
+  m_csv.row({a.time, a.dt, static_cast<double>(a.step), static_cast<double>(a.iterations), a.residual, a.omega,
+             static_cast<double>(a.retries), m_stats.interfaceWork, m_stats.interfaceWorkPreviousLoad});
   const double now = wallSeconds();
-  if (now - m_lastProgress >= 0.1 || m_time.finished()) {
+  if (now - m_lastProgress >= 0.1 || a.last) {
     m_lastProgress = now;
-    logProgress({{"t", m_time.time()},
+    logProgress({{"t", a.time},
                  {"t_end", m_settings.time.end},
-                 {"step", step},
-                 {"dt", dt},
-                 {"iterations", attempt.iterations},
-                 {"residual", attempt.residual},
-                 {"omega", omega}});
+                 {"step", a.step},
+                 {"dt", a.dt},
+                 {"iterations", a.iterations},
+                 {"residual", a.residual},
+                 {"omega", a.omega}});
   }
 }
 
-void Coupler::outputBoth(std::int64_t step, double t) { both({protocol::ControlRequest::Kind::Output, step, t}); }
+void Coupler::post(CouplingParticipant& p, const protocol::ControlRequest& request) {
+  call(p).post(request);
+  ++(&p == &m_fluid ? m_outstandingFluid : m_outstandingStructure);
+  ++(&p == &m_fluid ? m_timings.fluidRequests : m_timings.structureRequests);
+  m_sentSinceWait = true;
+}
 
-void Coupler::both(const protocol::ControlRequest& request) {
-  const double start = wallSeconds();
-  call(m_fluid).post(request);
-  call(m_structure).post(request);
-  ++m_timings.fluidRequests;
-  ++m_timings.structureRequests;
-  call(m_fluid).awaitReply();
-  const double fluidDone = wallSeconds();
-  m_timings.waitFluid += fluidDone - start;
-  call(m_structure).awaitReply();
-  m_timings.waitStructure += wallSeconds() - fluidDone;
+void Coupler::postBoth(const protocol::ControlRequest& request) {
+  post(m_fluid, request);
+  post(m_structure, request);
+}
+
+void Coupler::awaitControls() {
+  auto awaitOne = [this](CouplingParticipant& p) {
+    waitOn(p, [](CouplingParticipant& q) { q.awaitReply(); });
+    --(&p == &m_fluid ? m_outstandingFluid : m_outstandingStructure);
+  };
+  if (m_unconfirmed) {  // an ACCEPT is the oldest request of both (posted when nothing else was outstanding)
+    awaitOne(m_fluid);
+    awaitOne(m_structure);
+    recordAccepted(*m_unconfirmed);
+    m_unconfirmed.reset();
+  }
+  while (m_outstandingFluid > 0) awaitOne(m_fluid);
+  while (m_outstandingStructure > 0) awaitOne(m_structure);
+}
+
+protocol::SolveResult Coupler::solve(CouplingParticipant& p, std::int64_t step, int iteration,
+                                     const protocol::FieldMap& inputs) {
+  call(p).postSolve(step, iteration, inputs);
+  ++(&p == &m_fluid ? m_timings.fluidRequests : m_timings.structureRequests);
+  m_sentSinceWait = true;
+  awaitControls();
+  return waitOn(p, [](CouplingParticipant& q) { return q.awaitResult(); });
 }
 
 void Coupler::finish(ExitCode code, const std::string& status, const std::string& message, CouplingParticipant* skip) {
@@ -311,7 +350,7 @@ void Coupler::finish(ExitCode code, const std::string& status, const std::string
                   {"exit_code", static_cast<int>(code)},
                   {"message", message},
                   {"steps", m_stats.steps},
-                  {"simulated_time_s", m_time.time()},
+                  {"simulated_time_s", m_stats.time},
                   {"wall_time_s", wallSeconds() - m_startWall},
                   {"coupling",
                    {{"algorithm", m_acceleration->name()},
@@ -331,6 +370,7 @@ void Coupler::finish(ExitCode code, const std::string& status, const std::string
                     {"wait_structure_s", m_timings.waitStructure},
                     {"coupler_work_s", m_timings.couplerWork()},
                     {"fluid_requests", m_timings.fluidRequests},
+                    {"round_trips", m_timings.roundTrips},
                     {"structure_requests", m_timings.structureRequests}}},
                   {"participants", m_participantSummaries}};
   try {

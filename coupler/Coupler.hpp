@@ -34,22 +34,26 @@ struct CouplingStatistics {
   /// weighted load (1 − α) f_{n+1} + α f_n counts (1 − α) interfaceWork + α this (J/m): solid_fem's generalized-α,
   /// α = α_f (solid_fem/TimeIntegrator.hpp; compared in tools/coupled_report.py).
   double interfaceWorkPreviousLoad = 0.0;
+  double time = 0.0;  ///< simulated time reached by the last accepted step (s)
   double iterationsMean() const { return steps ? static_cast<double>(iterationsTotal) / steps : 0.0; }
 };
 
-/// Wall-clock split of the coupler's time loop (summary_coupling.json "timings"), s. A wait is the time from a
-/// request to a participant until its reply: the participant's work plus the communication. BEGIN_STEP, ACCEPT,
-/// REJECT and OUTPUT go to both participants at once (Coupler::both): the fluid's wait runs from the two sends to
-/// its reply, the structure's from there to its own, so that the waits add up to the time the coupler is blocked.
+/// Wall-clock split of the coupler's time loop (summary_coupling.json "timings"), s. A wait is the time the coupler
+/// is blocked on a participant's reply: that participant's work plus the communication. Requests are queued
+/// (Coupler::post): the fluid's wait for its first RESULT of a step also covers its ACCEPT, OUTPUT and BEGIN_STEP,
+/// and the structure works on its own control requests meanwhile, so that the waits add up to the time the
+/// coupler is blocked.
 struct CouplerTimings {
   double mappingSetup = 0.0;   ///< building the interface mapping after the handshake
   double loop = 0.0;           ///< the time loop (runSteps), first OUTPUT to the last accepted step
   double waitFluid = 0.0;      ///< blocked on the fluid participant inside the loop
   double waitStructure = 0.0;  ///< blocked on the structure participant inside the loop
   long fluidRequests = 0, structureRequests = 0;
+  /// Sequential round trips: how often the coupler started to wait after sending (2k per step of k iterations;
+  /// requests sent together and awaited together count once).
+  long roundTrips = 0;
   double couplerWork() const { return loop - waitFluid - waitStructure; }  ///< mapping, acceleration, control, I/O
 };
-
 class Coupler {
  public:
   /// `outDir` receives history_coupling.csv and summary_coupling.json.
@@ -74,20 +78,37 @@ class Coupler {
     double residual = 0.0;
     Eigen::VectorXd displacement, velocity, structureForce;
   };
+  /// An accepted step as the history and the statistics record it, once both participants confirmed its ACCEPT.
+  struct AcceptedStep {
+    std::int64_t step = 0;
+    double time = 0.0, dt = 0.0, residual = 0.0, omega = 0.0, work = 0.0, workPreviousLoad = 0.0;
+    int iterations = 0, retries = 0;
+    bool converged = false, last = false;
+  };
   void connect();
   /// The time loop; returns an empty string when t_end was reached, else why it stopped (dt below dt_min).
   std::string runSteps();
   Attempt attemptStep(std::int64_t step, double t, double dt);
+  /// The coupler's state moves to the accepted step at once (the next step's dt, predictor and output depend on
+  /// it); the history row and the statistics wait for the participants' OK to ACCEPT (recordAccepted).
   void acceptStep(std::int64_t step, double dt, const Attempt& attempt, int retries);
-  void outputBoth(std::int64_t step, double t);
-  /// Send `request` to both participants, then wait for both replies: their wake-up and work overlap.
-  void both(const protocol::ControlRequest& request);
+  void recordAccepted(const AcceptedStep& accepted);
+  /// Send a control request to p, or to both participants, without waiting.
+  void post(CouplingParticipant& p, const protocol::ControlRequest& request);
+  void postBoth(const protocol::ControlRequest& request);
+  /// Wait for every outstanding control reply of both participants (the ACCEPTs first, then the accepted step is
+  /// recorded), each checked.
+  void awaitControls();
+  /// SOLVE on p: sent behind whatever is queued; the control replies are awaited before the RESULT is.
+  protocol::SolveResult solve(CouplingParticipant& p, std::int64_t step, int iteration,
+                              const protocol::FieldMap& inputs);
   /// Set who is being called, so that a lost participant can be told apart from the other.
   CouplingParticipant& call(CouplingParticipant& p);
   CouplingParticipant& other(const CouplingParticipant& p);
-  /// Runs `request` (a call to participant p) and adds its wall time to p's wait.
-  template <class Request>
-  decltype(auto) timed(CouplingParticipant& p, Request&& request);
+  /// Runs `wait` (a wait on participant p) and adds its wall time to p's wait; counts a round trip when
+  /// something was sent since the last wait.
+  template <class Wait>
+  decltype(auto) waitOn(CouplingParticipant& p, Wait&& wait);
   void finish(ExitCode code, const std::string& status, const std::string& message, CouplingParticipant* skip);
 
   CouplerSettings m_settings;
@@ -103,6 +124,9 @@ class Coupler {
   TimeStepControl m_time;
   CouplingStatistics m_stats;
   CouplerTimings m_timings;
+  std::size_t m_outstandingFluid = 0, m_outstandingStructure = 0;  ///< control requests not yet answered
+  bool m_sentSinceWait = false;
+  std::optional<AcceptedStep> m_unconfirmed;  ///< accepted, ACCEPT replies not yet read
   CsvWriter m_csv;
   double m_lastProgress = -1.0;
   double m_startWall = 0.0;

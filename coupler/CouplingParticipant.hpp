@@ -12,38 +12,26 @@
 
 namespace pfsi::coupler {
 
+/// Requests are posted and their replies awaited apart, so that the coupler can queue several requests (a step's
+/// ACCEPT, the next BEGIN_STEP, its first SOLVE) and have both participants work at once. The participant serves
+/// them in the order they were posted; the replies are awaited in the same order (docs/protocol.md §1).
 class CouplingParticipant {
  public:
   virtual ~CouplingParticipant() = default;
   /// How messages name it ("fluid_pfem").
   virtual const std::string& name() const = 0;
-  /// Connect, check the role, and return the participant's interface mesh.
+  /// Connect, check the role, and return the participant's interface mesh (nothing may be outstanding).
   virtual protocol::InterfaceMesh handshake() = 0;
-  virtual void beginStep(std::int64_t step, double t, double dt) = 0;
-  virtual protocol::SolveResult solve(std::int64_t step, int iteration, const protocol::FieldMap& inputs) = 0;
-  virtual void accept(std::int64_t step) = 0;
-  virtual void reject(std::int64_t step) = 0;
-  virtual void output(std::int64_t step, double t) = 0;
-  /// Send a BEGIN_STEP, ACCEPT, REJECT or OUTPUT and return before it is done, so that the coupler can have both
-  /// participants work on one at once; awaitReply() returns when it is done. By default post() only records the
-  /// request and awaitReply() makes the blocking call above (in-process fakes); a remote participant sends at once.
-  virtual void post(const protocol::ControlRequest& request) { m_posted = request; }
-  virtual void awaitReply();
-  /// Stop the participant and return its final summary. Never throws.
+  /// Send a BEGIN_STEP, ACCEPT, REJECT or OUTPUT and return before it is done.
+  virtual void post(const protocol::ControlRequest& request) = 0;
+  /// Send a SOLVE and return before it is done (one SOLVE outstanding at most).
+  virtual void postSolve(std::int64_t step, int iteration, const protocol::FieldMap& inputs) = 0;
+  /// Wait until the oldest outstanding request, a control request, is done.
+  virtual void awaitReply() = 0;
+  /// Wait until the requests posted before the outstanding SOLVE are done, then for its result.
+  virtual protocol::SolveResult awaitResult() = 0;
+  /// Stop the participant and return its final summary (outstanding requests are drained). Never throws.
   virtual Json shutdown() = 0;
-
- private:
-  protocol::ControlRequest m_posted;
 };
-
-inline void CouplingParticipant::awaitReply() {
-  using Kind = protocol::ControlRequest::Kind;
-  switch (m_posted.kind) {
-    case Kind::BeginStep: beginStep(m_posted.step, m_posted.t, m_posted.dt); break;
-    case Kind::Accept: accept(m_posted.step); break;
-    case Kind::Reject: reject(m_posted.step); break;
-    case Kind::Output: output(m_posted.step, m_posted.t); break;
-  }
-}
 
 }  // namespace pfsi::coupler

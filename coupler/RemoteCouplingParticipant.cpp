@@ -17,18 +17,12 @@ protocol::InterfaceMesh RemoteCouplingParticipant::handshake() {
   return std::move(reply.mesh);
 }
 
-void RemoteCouplingParticipant::beginStep(std::int64_t step, double t, double dt) { m_remote.beginStep(step, t, dt); }
-
-protocol::SolveResult RemoteCouplingParticipant::solve(std::int64_t step, int iteration,
-                                                       const protocol::FieldMap& inputs) {
-  return m_remote.solve(step, iteration, inputs);
-}
-
-void RemoteCouplingParticipant::accept(std::int64_t step) { m_remote.accept(step); }
-void RemoteCouplingParticipant::reject(std::int64_t step) { m_remote.reject(step); }
-void RemoteCouplingParticipant::output(std::int64_t step, double t) { m_remote.output(step, t); }
 void RemoteCouplingParticipant::post(const protocol::ControlRequest& request) { m_remote.post(request); }
+void RemoteCouplingParticipant::postSolve(std::int64_t step, int iteration, const protocol::FieldMap& inputs) {
+  m_remote.postSolve(step, iteration, inputs);
+}
 void RemoteCouplingParticipant::awaitReply() { m_remote.awaitReply(); }
+protocol::SolveResult RemoteCouplingParticipant::awaitResult() { return m_remote.awaitResult(); }
 Json RemoteCouplingParticipant::shutdown() { return m_remote.shutdown(); }
 
 }  // namespace pfsi::coupler

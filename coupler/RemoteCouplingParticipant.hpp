@@ -12,13 +12,10 @@ class RemoteCouplingParticipant : public CouplingParticipant {
   RemoteCouplingParticipant(const std::string& name, const std::string& endpoint, protocol::Role role);
   const std::string& name() const override;
   protocol::InterfaceMesh handshake() override;
-  void beginStep(std::int64_t step, double t, double dt) override;
-  protocol::SolveResult solve(std::int64_t step, int iteration, const protocol::FieldMap& inputs) override;
-  void accept(std::int64_t step) override;
-  void reject(std::int64_t step) override;
-  void output(std::int64_t step, double t) override;
   void post(const protocol::ControlRequest& request) override;
+  void postSolve(std::int64_t step, int iteration, const protocol::FieldMap& inputs) override;
   void awaitReply() override;
+  protocol::SolveResult awaitResult() override;
   Json shutdown() override;
 
  private:

@@ -1,6 +1,7 @@
 #include "protocol/Client.hpp"
 
 #include <algorithm>
+#include <deque>
 #include <optional>
 #include <stdexcept>
 
@@ -62,41 +63,53 @@ struct RemoteParticipant::Impl {
     }
   }
 
-  /// The request sent and not yet answered.
+  /// A request sent and not yet answered.
   struct Pending {
     std::int64_t seq = 0;
     std::string what;  ///< its type, for messages
     MessageType expected = MessageType::Ok;
     std::chrono::milliseconds timeout{0};
     Clock::time_point deadline;
+    std::int64_t step = 0;  ///< SOLVE: the step and iteration the RESULT must echo
+    int iteration = 0;
   };
 
-  /// Send `request`, whose reply must be of type `expected` within `timeout`, without waiting for it.
+  /// Send `request`, whose reply must be of type `expected` within `timeout`, without waiting for it: it joins
+  /// the outstanding requests, whose replies come in the order they were sent.
   void send(Message&& request, MessageType expected, std::chrono::milliseconds timeout) {
     if (lost) throw ParticipantLost(name, lostReason);
-    if (pending) throw std::logic_error("participant '" + name + "': " + toString(request.type) + " while " +
-                                        pending->what + " waits for its reply");
     const std::string what = toString(request.type);
+    Pending p{0, what, expected, timeout, Clock::now() + timeout};
+    if (request.type == MessageType::Solve) {
+      p.step = integerField(request, "step");
+      p.iteration = static_cast<int>(integerField(request, "iter"));
+    }
     request.seq = ++seq;
-    const std::int64_t sent = request.seq;
+    p.seq = request.seq;
     checkConnection();
     if (!sendMessage(dealer, "", std::move(request))) throwLost("cannot send " + what + " (queue full)");
-    pending = Pending{sent, what, expected, timeout, Clock::now() + timeout};
+    pending.push_back(std::move(p));
   }
 
-  /// Send `request` and wait for its reply of type `expected`.
+  /// Send `request` and wait for every outstanding reply, its own last.
   Message request(Message&& request, MessageType expected, std::chrono::milliseconds timeout) {
     send(std::move(request), expected, timeout);
+    while (pending.size() > 1) awaitReply();
     return awaitReply();
   }
 
-  /// Wait for the reply to the pending request: refuses late, duplicated and mistyped replies; throws
+  bool solveOutstanding() const {
+    return std::any_of(pending.begin(), pending.end(),
+                       [](const Pending& p) { return p.expected == MessageType::Result; });
+  }
+
+  /// Wait for the reply to the oldest outstanding request: refuses late, duplicated and mistyped replies; throws
   /// ParticipantLost if the connection closes or nothing comes within its timeout.
   Message awaitReply() {
     if (lost) throw ParticipantLost(name, lostReason);
-    if (!pending) throw std::logic_error("participant '" + name + "': no request waits for a reply");
-    const Pending p = *pending;
-    pending.reset();
+    if (pending.empty()) throw std::logic_error("participant '" + name + "': no request waits for a reply");
+    const Pending p = std::move(pending.front());
+    pending.pop_front();
     const std::string& what = p.what;
     const std::int64_t awaited = p.seq;
     const MessageType expected = p.expected;
@@ -138,7 +151,24 @@ struct RemoteParticipant::Impl {
     if (reply.type != expected)
       refuseReply(errc::kOutOfOrder,
                   "answered " + what + " with " + toString(reply.type) + ", expected " + toString(expected), reply.seq);
+    if (expected == MessageType::Result) checkResult(reply, p);
     return reply;
+  }
+
+  /// A RESULT must echo the SOLVE's step and iteration and hold one row per interface node in every array.
+  void checkResult(const Message& reply, const Pending& p) {
+    if (integerField(reply, "step") != p.step || integerField(reply, "iter") != p.iteration)
+      refuseReply(errc::kOutOfOrder,
+                  "RESULT for step " + std::to_string(integerField(reply, "step")) + " iteration " +
+                      std::to_string(integerField(reply, "iter")) + ", expected step " + std::to_string(p.step) +
+                      " iteration " + std::to_string(p.iteration),
+                  reply.seq);
+    for (const auto& [field, values] : reply.arrays)
+      if (values.values.size() != static_cast<std::size_t>(values.components) * nodes)
+        refuseReply(errc::kBadMessage,
+                    "RESULT array \"" + field + "\" has " + std::to_string(values.values.size() / values.components) +
+                        " nodes, the interface has " + std::to_string(nodes),
+                    reply.seq);
   }
 
   Message command(MessageType type, Json fields) {
@@ -156,7 +186,7 @@ struct RemoteParticipant::Impl {
   zmq::socket_t dealer;
   ConnectionMonitor monitor;
   std::int64_t seq = 0;
-  std::optional<Pending> pending;
+  std::deque<Pending> pending;
   std::size_t nodes = 0;
   bool connected = false;
   bool lost = false;
@@ -207,7 +237,7 @@ HandshakeReply RemoteParticipant::handshake() {
 
 void RemoteParticipant::beginStep(std::int64_t step, double t, double dt) {
   post({ControlRequest::Kind::BeginStep, step, t, dt});
-  awaitReply();
+  while (outstanding() > 0) m_impl->awaitReply();
 }
 
 void RemoteParticipant::post(const ControlRequest& request) {
@@ -231,25 +261,28 @@ void RemoteParticipant::post(const ControlRequest& request) {
   }
 }
 
-void RemoteParticipant::awaitReply() { m_impl->awaitReply(); }
-
-SolveResult RemoteParticipant::solve(std::int64_t step, int iteration, const FieldMap& inputs) {
+void RemoteParticipant::awaitReply() {
   Impl& p = *m_impl;
+  if (!p.lost && !p.pending.empty() && p.pending.front().expected == MessageType::Result)
+    throw std::logic_error("participant '" + p.name + "': the oldest outstanding request is a SOLVE (awaitResult)");
+  p.awaitReply();
+}
+
+void RemoteParticipant::postSolve(std::int64_t step, int iteration, const FieldMap& inputs) {
+  Impl& p = *m_impl;
+  if (p.solveOutstanding())
+    throw std::logic_error("participant '" + p.name + "': SOLVE while another SOLVE waits for its RESULT");
   Message request = p.command(MessageType::Solve, {{"step", step}, {"iter", iteration}});
   request.arrays = inputs;
-  Message reply = p.request(std::move(request), MessageType::Result, p.options.replyTimeout);
-  if (integerField(reply, "step") != step || integerField(reply, "iter") != iteration)
-    p.refuseReply(errc::kOutOfOrder,
-                  "RESULT for step " + std::to_string(integerField(reply, "step")) + " iteration " +
-                      std::to_string(integerField(reply, "iter")) + ", expected step " + std::to_string(step) +
-                      " iteration " + std::to_string(iteration),
-                  reply.seq);
-  for (const auto& [field, values] : reply.arrays)
-    if (values.values.size() != static_cast<std::size_t>(values.components) * p.nodes)
-      p.refuseReply(errc::kBadMessage,
-                    "RESULT array \"" + field + "\" has " + std::to_string(values.values.size() / values.components) +
-                        " nodes, the interface has " + std::to_string(p.nodes),
-                    reply.seq);
+  p.send(std::move(request), MessageType::Result, p.options.replyTimeout);
+}
+
+SolveResult RemoteParticipant::awaitResult() {
+  Impl& p = *m_impl;
+  if (p.lost) throw ParticipantLost(p.name, p.lostReason);
+  if (!p.solveOutstanding()) throw std::logic_error("participant '" + p.name + "': no SOLVE waits for its RESULT");
+  while (p.pending.front().expected != MessageType::Result) p.awaitReply();
+  Message reply = p.awaitReply();
   SolveResult result;
   result.status = *solveStatusFromName(stringField(reply, "status"));
   result.outputs = std::move(reply.arrays);
@@ -258,31 +291,42 @@ SolveResult RemoteParticipant::solve(std::int64_t step, int iteration, const Fie
   return result;
 }
 
+SolveResult RemoteParticipant::solve(std::int64_t step, int iteration, const FieldMap& inputs) {
+  postSolve(step, iteration, inputs);
+  return awaitResult();
+}
+
+std::size_t RemoteParticipant::outstanding() const { return m_impl->pending.size(); }
+
 void RemoteParticipant::accept(std::int64_t step) {
   post({ControlRequest::Kind::Accept, step});
-  awaitReply();
+  while (outstanding() > 0) m_impl->awaitReply();
 }
 
 void RemoteParticipant::reject(std::int64_t step) {
   post({ControlRequest::Kind::Reject, step});
-  awaitReply();
+  while (outstanding() > 0) m_impl->awaitReply();
 }
 
 void RemoteParticipant::output(std::int64_t step, double t) {
   post({ControlRequest::Kind::Output, step, t});
-  awaitReply();
+  while (outstanding() > 0) m_impl->awaitReply();
 }
 
 Json RemoteParticipant::shutdown() {
   Impl& p = *m_impl;
-  try {
-    if (p.pending && !p.lost) {  // the reply to a posted request (the other participant failed meanwhile)
-      p.pending->deadline = std::min(p.pending->deadline, Clock::now() + p.options.heartbeatTimeout);
+  // The replies still outstanding (the run stopped early, e.g. the other participant failed): each is read or
+  // refused, all within one heartbeatTimeout, so that the BYE is not taken for one of them.
+  const auto drainDeadline = Clock::now() + p.options.heartbeatTimeout;
+  for (Impl::Pending& pending : p.pending) pending.deadline = std::min(pending.deadline, drainDeadline);
+  while (!p.pending.empty() && !p.lost) {
+    try {
       p.awaitReply();
+    } catch (const std::exception&) {
+      if (Clock::now() >= drainDeadline) break;
     }
-  } catch (const std::exception&) {
-    p.pending.reset();
   }
+  p.pending.clear();
   try {
     Message bye = p.request(p.command(MessageType::Shutdown, Json::object()), MessageType::Bye,
                             p.connected ? p.options.heartbeatTimeout : std::chrono::milliseconds(200));

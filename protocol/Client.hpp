@@ -59,12 +59,16 @@ struct ControlRequest {
   double dt = 0.0;  ///< BEGIN_STEP
 };
 
-/// One participant seen from the coupler (docs/protocol.md): every call sends one request and waits for its
-/// reply, except post(), which sends a control request and returns at once (awaitReply() waits for its OK), so that
-/// the coupler can have both participants work on a BEGIN_STEP, ACCEPT or OUTPUT at the same time. A participant
-/// has at most one request outstanding. Every call throws ParticipantLost (the connection closed, no heartbeat answer for heartbeatTimeout, or
-/// no reply within connectTimeout/replyTimeout; once lost, always lost) or ProtocolError (an ERROR reply, or a
-/// reply that fails validation: it is refused with an ERROR to the participant).
+/// One participant seen from the coupler (docs/protocol.md). post() and postSolve() send a request and return at
+/// once; any number of requests may be outstanding (the participant serves them in order), and their replies are
+/// awaited in the order the requests were sent: awaitReply() the oldest, which must be a control request's OK;
+/// awaitResult() every reply up to the posted SOLVE's RESULT, each checked. So the coupler can send a step's
+/// ACCEPT, the next BEGIN_STEP and its first SOLVE in one go, and have both participants work on a control request
+/// at once. The other calls send one request and wait for every reply, theirs last. Every call throws
+/// ParticipantLost (the connection closed, no heartbeat answer for heartbeatTimeout, or no reply within
+/// connectTimeout/replyTimeout; once lost, always lost) or ProtocolError (an ERROR reply, or a reply that fails
+/// validation: it is refused with an ERROR to the participant); the first failing reply throws, before any later
+/// reply is read.
 class RemoteParticipant {
  public:
   /// `name` is how errors call it ("fluid_pfem"); `endpoint` where it listens; `expectedRole` checked at handshake.
@@ -80,7 +84,7 @@ class RemoteParticipant {
   /// BEGIN_STEP: the participant saves its checkpoint for step `step` over [t, t + dt].
   void beginStep(std::int64_t step, double t, double dt);
   /// SOLVE -> RESULT: one coupling iteration from the step's checkpoint. `inputs` and the outputs hold one row
-  /// per interface node; the RESULT must echo step and iteration.
+  /// per interface node; the RESULT must echo step and iteration. (postSolve + awaitResult.)
   SolveResult solve(std::int64_t step, int iteration, const FieldMap& inputs);
   /// ACCEPT: the last (converged) solve becomes the participant's state.
   void accept(std::int64_t step);
@@ -88,13 +92,20 @@ class RemoteParticipant {
   void reject(std::int64_t step);
   /// OUTPUT: write output files of the current accepted state at time t.
   void output(std::int64_t step, double t);
-  /// Send BEGIN_STEP, ACCEPT, REJECT or OUTPUT without waiting for the reply (the calls above are post +
-  /// awaitReply). Throws std::logic_error if a request is already outstanding.
+  /// Send BEGIN_STEP, ACCEPT, REJECT or OUTPUT without waiting for the reply (the calls above are post + a wait).
   void post(const ControlRequest& request);
-  /// Wait for the OK to the posted request (ParticipantLost, ProtocolError as for the blocking calls).
+  /// Wait for the OK to the oldest outstanding request. Throws std::logic_error if none is outstanding or the
+  /// oldest is a SOLVE.
   void awaitReply();
+  /// Send SOLVE without waiting for the RESULT. Throws std::logic_error if a SOLVE is already outstanding.
+  void postSolve(std::int64_t step, int iteration, const FieldMap& inputs);
+  /// Wait for the replies to the requests posted before the outstanding SOLVE (as awaitReply), then its RESULT.
+  /// Throws std::logic_error if no SOLVE is outstanding.
+  SolveResult awaitResult();
+  /// Requests sent and not yet answered.
+  std::size_t outstanding() const;
   /// SHUTDOWN -> BYE: the participant's final summary (empty object if it is lost or does not answer within
-  /// heartbeatTimeout); the participant exits. Never throws.
+  /// heartbeatTimeout, outstanding replies included); the participant exits. Never throws.
   Json shutdown();
   const std::string& name() const;
 

@@ -1,7 +1,10 @@
 // bench_coupling: the cost of one coupling iteration through pfsi/1 (RemoteParticipant::solve -> serve() ->
-// Solver::solve -> RESULT) against a raw ZeroMQ DEALER/ROUTER round trip of the same bytes, over TCP loopback,
-// both measured in this run. The participant is trivial (force = copy of the displacement), so the time is
-// transport + framework. Usage: bench_coupling [NODES ...]   (default 100 10000 1000000)
+// Solver::solve -> RESULT) against a raw ZeroMQ DEALER/ROUTER round trip of the same bytes, over TCP loopback
+// and over ipc:// (Unix domain sockets), all measured in this run. The participant is trivial (force = copy of the
+// displacement), so the time is transport + framework.
+// Usage: bench_coupling [--transport tcp|ipc|both] [NODES ...]   (default both; 100 10000 1000000)
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -53,6 +56,13 @@ class EchoSolver : public Solver {
   std::size_t m_nodes;
 };
 
+/// A fresh endpoint of `transport` ("tcp": loopback, a free port; "ipc": a socket file in /tmp).
+std::string endpointFor(const std::string& transport) {
+  static int counter = 0;
+  if (transport == "tcp") return freeLoopbackEndpoint();
+  return "ipc:///tmp/pfsi_bench_coupling_" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
@@ -61,10 +71,10 @@ double median(std::vector<double> v) {
 /// Microseconds per raw round trip: DEALER sends [delimiter, displacement bytes, velocity bytes], the ROUTER
 /// answers [id, delimiter, force bytes] (copied from buffers into zmq messages, as any sender must). Each side has
 /// its own context (I/O thread), as two processes would, and as serve() and RemoteParticipant have.
-std::vector<double> rawRoundTrips(std::size_t nodes, int iterations) {
+std::vector<double> rawRoundTrips(std::size_t nodes, int iterations, const std::string& transport) {
   zmq::context_t serverContext(1), clientContext(1);
   zmq::socket_t router(serverContext, ZMQ_ROUTER);
-  router.bind("tcp://127.0.0.1:*");
+  router.bind(transport == "tcp" ? std::string("tcp://127.0.0.1:*") : endpointFor(transport));
   router.set(zmq::sockopt::rcvtimeo, 10000);
   const std::string endpoint = router.get(zmq::sockopt::last_endpoint);
   const std::size_t bytes = 2 * nodes * sizeof(double);
@@ -101,8 +111,8 @@ std::vector<double> rawRoundTrips(std::size_t nodes, int iterations) {
 }
 
 /// Microseconds per pfsi/1 coupling iteration (SOLVE with displacement + velocity, RESULT with force).
-std::vector<double> frameworkIterations(std::size_t nodes, int iterations) {
-  const std::string endpoint = freeLoopbackEndpoint();
+std::vector<double> frameworkIterations(std::size_t nodes, int iterations, const std::string& transport) {
+  const std::string endpoint = endpointFor(transport);
   EchoSolver solver(nodes);
   auto served = std::async(std::launch::async, [&] { return serve({"echo", "0", Role::Fluid, 2}, endpoint, solver); });
   RemoteParticipant fluid("echo", endpoint, Role::Fluid);
@@ -158,32 +168,53 @@ int main(int argc, char** argv) {
   setLogName("bench_coupling");
   setLogLevel(LogLevel::Warning);
   std::vector<std::size_t> sizes;
-  for (int i = 1; i < argc; ++i) sizes.push_back(std::strtoull(argv[i], nullptr, 10));
+  std::vector<std::string> transports = {"tcp", "ipc"};
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--transport" && i + 1 < argc) {
+      const std::string t = argv[++i];
+      if (t != "tcp" && t != "ipc" && t != "both") {
+        std::fprintf(stderr, "bench_coupling: --transport %s: expected tcp, ipc or both\n", t.c_str());
+        return 2;
+      }
+      transports = t == "both" ? std::vector<std::string>{"tcp", "ipc"} : std::vector<std::string>{t};
+    } else {
+      sizes.push_back(std::strtoull(argv[i], nullptr, 10));
+    }
+  }
   if (sizes.empty()) sizes = {100, 10000, 1000000};
 
   std::printf(
       "coupling iteration = SOLVE(displacement, velocity: 2 x 2 float64/node) -> RESULT(force: 2 float64/node)\n");
-  std::printf("median over %d interleaved rounds; MB/s = payload bytes both ways / median time;\n", kRounds);
-  std::printf("decode us = decoding one SOLVE + one RESULT (copies into std::vector, finiteness checks)\n\n");
+  std::printf("median over %d interleaved rounds (raw and pfsi/1, every transport); MB/s = payload bytes both ways /\n",
+              kRounds);
   std::printf(
-      "| nodes     | payload/iter | raw ZeroMQ us | pfsi/1 us | overhead | raw MB/s | pfsi MB/s | decode us |\n");
+      "median time; decode us = decoding one SOLVE + one RESULT (copies into std::vector, finiteness checks)\n\n");
   std::printf(
-      "|----------:|-------------:|--------------:|----------:|---------:|---------:|----------:|----------:|\n");
+      "| nodes     | transport | payload/iter | raw ZeroMQ us | pfsi/1 us | overhead | raw MB/s | pfsi MB/s | decode "
+      "us |\n");
+  std::printf(
+      "|----------:|-----------|-------------:|--------------:|----------:|---------:|---------:|----------:|----------"
+      ":|\n");
   for (const std::size_t nodes : sizes) {
     const int iterations = nodes <= 1000 ? 500 : nodes <= 100000 ? 100 : 4;
-    std::vector<double> raw, framework;
-    rawRoundTrips(nodes, iterations);  // warm-up
-    for (int round = 0; round < kRounds; ++round) {
-      auto r = rawRoundTrips(nodes, iterations);
-      raw.insert(raw.end(), r.begin(), r.end());
-      auto f = frameworkIterations(nodes, iterations);
-      framework.insert(framework.end(), f.begin(), f.end());
-    }
+    std::vector<std::vector<double>> raw(transports.size()), framework(transports.size());
+    for (const std::string& t : transports) rawRoundTrips(nodes, iterations, t);  // warm-up
+    for (int round = 0; round < kRounds; ++round)
+      for (std::size_t k = 0; k < transports.size(); ++k) {
+        auto r = rawRoundTrips(nodes, iterations, transports[k]);
+        raw[k].insert(raw[k].end(), r.begin(), r.end());
+        auto f = frameworkIterations(nodes, iterations, transports[k]);
+        framework[k].insert(framework[k].end(), f.begin(), f.end());
+      }
     const double payloadMb = 6.0 * static_cast<double>(nodes) * sizeof(double) / 1e6;
-    const double rawUs = median(raw), pfsiUs = median(framework);
-    std::printf("| %9zu | %9.3f MB | %13.1f | %9.1f | %+7.1f%% | %8.0f | %9.0f | %9.1f |\n", nodes, payloadMb, rawUs,
-                pfsiUs, 100.0 * (pfsiUs - rawUs) / rawUs, payloadMb / (rawUs * 1e-6), payloadMb / (pfsiUs * 1e-6),
-                decodeMicroseconds(nodes));
+    const double decodeUs = decodeMicroseconds(nodes);
+    for (std::size_t k = 0; k < transports.size(); ++k) {
+      const double rawUs = median(raw[k]), pfsiUs = median(framework[k]);
+      std::printf("| %9zu | %-9s | %9.3f MB | %13.1f | %9.1f | %+7.1f%% | %8.0f | %9.0f | %9.1f |\n", nodes,
+                  transports[k].c_str(), payloadMb, rawUs, pfsiUs, 100.0 * (pfsiUs - rawUs) / rawUs,
+                  payloadMb / (rawUs * 1e-6), payloadMb / (pfsiUs * 1e-6), decodeUs);
+    }
     std::fflush(stdout);
   }
   return 0;

@@ -26,7 +26,7 @@ struct LoopClock {
 };
 
 /// Forwards every call; adds the time spent in it to the clock once the loop has started.
-class TimedParticipant : public CouplingParticipant {
+class TimedParticipant : public testing::InProcessParticipant {
   template <class F>
   auto timed(F f) {
     const double start = now();
@@ -36,7 +36,7 @@ class TimedParticipant : public CouplingParticipant {
   }
 
  public:
-  TimedParticipant(CouplingParticipant& inner, LoopClock& clock) : m_inner(inner), m_clock(clock) {}
+  TimedParticipant(testing::InProcessParticipant& inner, LoopClock& clock) : m_inner(inner), m_clock(clock) {}
   const std::string& name() const override { return m_inner.name(); }
   protocol::InterfaceMesh handshake() override {
     return timed([&] { return m_inner.handshake(); });
@@ -63,7 +63,7 @@ class TimedParticipant : public CouplingParticipant {
   }
 
  private:
-  CouplingParticipant& m_inner;
+  testing::InProcessParticipant& m_inner;
   LoopClock& m_clock;
 };
 

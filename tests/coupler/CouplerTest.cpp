@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -256,6 +257,51 @@ TEST(Coupler, LostParticipantIsNamedAndTheOtherIsShutDown) {
   EXPECT_EQ(readLines(dir + "/history_coupling.csv").size(), 4u);
   EXPECT_EQ(fluid.shutdowns, 1);
   EXPECT_EQ(structure.shutdowns, 0);
+}
+
+// The next step's BEGIN_STEP and the fluid's first SOLVE are sent behind the ACCEPT (and OUTPUT) of the step
+// before, without waiting: a step of k iterations costs 2k sequential round trips, not 2k + 2 (+1 per output).
+TEST(Coupler, QueuesTheNextStepBehindTheAcceptSoThatAStepCostsTwoRoundTripsPerIteration) {
+  CouplerSettings s = settings(Algorithm::Aitken);
+  LoadFluid fluid(lineMesh(3), kLoadSlope, kLoadX, kLoadY);
+  SpringStructure structure(lineMesh(3), kStiffness);
+  const CaseResult r = runCase(s, fluid, structure, outDir("round_trips"));
+  ASSERT_EQ(r.code, ExitCode::Ok);
+  ASSERT_EQ(r.stats.rejectedSteps, 0);
+  ASSERT_EQ(fluid.outputs.size(), 3u);
+  // 2 per iteration, and 1 at the end for the last ACCEPT and OUTPUT (the first OUTPUT goes with step 1).
+  EXPECT_EQ(r.summary["timings"]["round_trips"].get<long>(), 2 * r.stats.iterationsTotal + 1);
+  // Every participant serves the queued requests in the order they were sent.
+  const std::vector<std::string> start(fluid.log.begin(), fluid.log.begin() + 3);
+  EXPECT_EQ(start, (std::vector<std::string>{"OUTPUT 0", "BEGIN_STEP 1", "SOLVE 1.0"}));
+  const auto accept5 = std::find(fluid.log.begin(), fluid.log.end(), "ACCEPT 5");
+  ASSERT_GE(std::distance(accept5, fluid.log.end()), 4);
+  EXPECT_EQ(std::vector<std::string>(accept5, accept5 + 4),
+            (std::vector<std::string>{"ACCEPT 5", "OUTPUT 5", "BEGIN_STEP 6", "SOLVE 6.0"}));
+  EXPECT_EQ(structure.log.back(), "OUTPUT 10");
+}
+
+// A refused ACCEPT stops the run although the next step's requests were already sent: the step is not recorded
+// and no RESULT of the next step is used.
+TEST(Coupler, ARefusedAcceptStopsTheRunBeforeTheQueuedStepIsUsed) {
+  CouplerSettings s = settings(Algorithm::Aitken);
+  LoadFluid fluid(lineMesh(3), kLoadSlope, kLoadX, kLoadY);
+  SpringStructure structure(lineMesh(3), kStiffness);
+  structure.refuseAcceptAt = 3;
+  const std::string dir = outDir("refused_accept");
+  const CaseResult r = runCase(s, fluid, structure, dir);
+  EXPECT_EQ(r.code, ExitCode::ParticipantLost);
+  EXPECT_EQ(r.summary["status"], "participant_lost");
+  const std::string message = r.summary["message"];
+  EXPECT_NE(message.find("fake_structure"), std::string::npos) << message;
+  EXPECT_NE(message.find("refused ACCEPT"), std::string::npos) << message;
+  EXPECT_EQ(r.summary["steps"], 2);
+  EXPECT_NEAR(r.summary["simulated_time_s"].get<double>(), 0.02, 1e-12);
+  EXPECT_EQ(readLines(dir + "/history_coupling.csv").size(), 3u);
+  EXPECT_EQ(std::count(fluid.log.begin(), fluid.log.end(), "SOLVE 4.0"), 0);
+  EXPECT_EQ(std::count(structure.log.begin(), structure.log.end(), "SOLVE 4.0"), 0);
+  EXPECT_EQ(fluid.shutdowns, 1);
+  EXPECT_EQ(structure.shutdowns, 1);
 }
 
 /// A structure whose SOLVE result lacks the displacement field, or whose handshake is refused.

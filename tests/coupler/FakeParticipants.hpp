@@ -5,9 +5,12 @@
 
 #include <unistd.h>
 
+#include <deque>
 #include <filesystem>
 #include <functional>
+#include <stdexcept>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "coupler/CouplingParticipant.hpp"
@@ -40,8 +43,68 @@ inline protocol::InterfaceMesh lineMesh(std::size_t nodes, double length = 1.0) 
   return mesh;
 }
 
+/// A participant in this process: its requests are blocking calls. post() and postSolve() queue a request,
+/// awaitReply() and awaitResult() make the queued calls in the order they were posted, as a remote participant
+/// serves them. `log` lists the requests in the order they were made ("BEGIN_STEP 3", "SOLVE 3.0", ...).
+class InProcessParticipant : public CouplingParticipant {
+ public:
+  virtual void beginStep(std::int64_t step, double t, double dt) = 0;
+  virtual protocol::SolveResult solve(std::int64_t step, int iteration, const protocol::FieldMap& inputs) = 0;
+  virtual void accept(std::int64_t step) = 0;
+  virtual void reject(std::int64_t step) = 0;
+  virtual void output(std::int64_t step, double t) = 0;
+
+  void post(const protocol::ControlRequest& request) override { m_queue.push_back(request); }
+  void postSolve(std::int64_t step, int iteration, const protocol::FieldMap& inputs) override {
+    m_queue.push_back(SolveRequest{step, iteration, inputs});
+  }
+  void awaitReply() override {
+    if (m_queue.empty() || !std::holds_alternative<protocol::ControlRequest>(m_queue.front()))
+      throw std::logic_error(name() + ": awaitReply without a control request outstanding");
+    const protocol::ControlRequest r = std::get<protocol::ControlRequest>(m_queue.front());
+    m_queue.pop_front();
+    using Kind = protocol::ControlRequest::Kind;
+    switch (r.kind) {
+      case Kind::BeginStep:
+        log.push_back("BEGIN_STEP " + std::to_string(r.step));
+        beginStep(r.step, r.t, r.dt);
+        break;
+      case Kind::Accept:
+        log.push_back("ACCEPT " + std::to_string(r.step));
+        accept(r.step);
+        break;
+      case Kind::Reject:
+        log.push_back("REJECT " + std::to_string(r.step));
+        reject(r.step);
+        break;
+      case Kind::Output:
+        log.push_back("OUTPUT " + std::to_string(r.step));
+        output(r.step, r.t);
+        break;
+    }
+  }
+  protocol::SolveResult awaitResult() override {
+    while (!m_queue.empty() && std::holds_alternative<protocol::ControlRequest>(m_queue.front())) awaitReply();
+    if (m_queue.empty()) throw std::logic_error(name() + ": awaitResult without a SOLVE outstanding");
+    const SolveRequest r = std::get<SolveRequest>(std::move(m_queue.front()));
+    m_queue.pop_front();
+    log.push_back("SOLVE " + std::to_string(r.step) + "." + std::to_string(r.iteration));
+    return solve(r.step, r.iteration, r.inputs);
+  }
+
+  std::vector<std::string> log;
+
+ private:
+  struct SolveRequest {
+    std::int64_t step;
+    int iteration;
+    protocol::FieldMap inputs;
+  };
+  std::deque<std::variant<protocol::ControlRequest, SolveRequest>> m_queue;
+};
+
 /// Records the calls every fake sees, and can fail or vanish on demand.
-class FakeParticipant : public CouplingParticipant {
+class FakeParticipant : public InProcessParticipant {
  public:
   FakeParticipant(std::string name, protocol::InterfaceMesh mesh) : m_name(std::move(name)), m_mesh(std::move(mesh)) {}
   const std::string& name() const override { return m_name; }
@@ -69,6 +132,8 @@ class FakeParticipant : public CouplingParticipant {
   }
   void accept(std::int64_t step) override {
     lostCheck(step);
+    if (refuseAcceptAt && step == refuseAcceptAt)
+      throw protocol::ProtocolError("participant '" + m_name + "' refused ACCEPT: [solver_failure] injected");
     accepted.push_back(step);
     acceptState();
   }
@@ -86,6 +151,8 @@ class FakeParticipant : public CouplingParticipant {
   std::function<bool(std::int64_t, double)> failWhen;
   /// Throw ParticipantLost at the first call of this step (0 = never).
   std::int64_t loseAtStep = 0;
+  /// Answer the ACCEPT of this step with an ERROR (ProtocolError; 0 = never).
+  std::int64_t refuseAcceptAt = 0;
 
   std::vector<std::int64_t> beginSteps, accepted, rejected;
   std::vector<double> dts, outputs;

@@ -118,7 +118,6 @@ TEST(Loopback, PostedRequestsToTwoParticipantsRunAtTheSameTime) {
   const auto start = Clock::now();
   a.post({ControlRequest::Kind::Output, 0, 0.5});
   b.post({ControlRequest::Kind::Output, 0, 0.5});
-  EXPECT_THROW(a.post({ControlRequest::Kind::Output, 0, 0.5}), std::logic_error);  // one request outstanding
   a.awaitReply();
   b.awaitReply();
   const double both = secondsSince(start);
@@ -131,6 +130,42 @@ TEST(Loopback, PostedRequestsToTwoParticipantsRunAtTheSameTime) {
   b.shutdown();
   EXPECT_EQ(firstServed.get(), 0);
   EXPECT_EQ(secondServed.get(), 0);
+}
+
+// Requests queued behind one another are served in order; the first refused one throws when its reply is read,
+// before the RESULT queued behind it is used, and shutdown() reads the rest before its BYE.
+TEST(Loopback, QueuedRequestsAreServedInOrderAndTheFirstRefusalStopsTheReading) {
+  ServedSolver served(3);
+  RemoteParticipant fluid("spring_fluid", served.endpoint, Role::Fluid);
+  fluid.handshake();
+  fluid.post({ControlRequest::Kind::Output, 0, 0.0});
+  fluid.post({ControlRequest::Kind::BeginStep, 1, 0.0, 1e-3});
+  fluid.postSolve(1, 0, kinematics(3, 0.1));
+  fluid.awaitReply();  // OUTPUT
+  fluid.awaitReply();  // BEGIN_STEP
+  EXPECT_EQ(fluid.outstanding(), 1u);
+  EXPECT_THROW(fluid.awaitReply(), std::logic_error) << "awaitReply() must not take a SOLVE's RESULT";
+  const SolveResult first = fluid.awaitResult();
+  EXPECT_DOUBLE_EQ(first.outputs.at("force").values[2], -2.0 * 0.2 + 0.5 * 0.1);
+  EXPECT_EQ(served.solver.begun, 1);
+  EXPECT_EQ(served.solver.outputs, 1);
+  EXPECT_THROW(fluid.awaitResult(), std::logic_error);  // no SOLVE outstanding
+  fluid.post({ControlRequest::Kind::Accept, 1});
+  fluid.post({ControlRequest::Kind::Accept, 1});  // refused: no step is open
+  fluid.post({ControlRequest::Kind::BeginStep, 2, 1e-3, 1e-3});
+  fluid.postSolve(2, 0, kinematics(3, 0.1));
+  try {
+    fluid.awaitResult();
+    ADD_FAILURE() << "the RESULT behind a refused ACCEPT was returned";
+  } catch (const ProtocolError& e) {
+    EXPECT_NE(std::string(e.what()).find("refused ACCEPT"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(fluid.outstanding(), 2u);
+  const Json summary = fluid.shutdown();  // reads BEGIN_STEP's OK and the RESULT, then BYE
+  EXPECT_EQ(summary.at("solves"), 2);
+  EXPECT_EQ(summary.at("accepted"), 1);
+  EXPECT_EQ(served.join(), static_cast<int>(ExitCode::Ok));
+  EXPECT_EQ(served.solver.begun, 2);
 }
 
 TEST(Loopback, OutOfOrderCommandsAreRefusedAndServingContinues) {

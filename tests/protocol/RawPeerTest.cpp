@@ -181,5 +181,64 @@ TEST(RawPeer, CouplerRefusesResultForTheWrongIteration) {
   EXPECT_EQ(fake.get().fields.at("code"), errc::kOutOfOrder);
 }
 
+// The coupler sends queued requests without waiting for the replies to the earlier ones: this peer answers
+// nothing until it holds all three (ACCEPT, BEGIN_STEP, SOLVE), then answers them in order.
+TEST(RawPeer, CouplerSendsQueuedRequestsWithoutWaitingAndReadsTheRepliesInOrder) {
+  zmq::context_t context(1);
+  zmq::socket_t router(context, ZMQ_ROUTER);
+  router.set(zmq::sockopt::linger, 0);
+  const std::string endpoint = freeLoopbackEndpoint();
+  router.bind(endpoint);
+  auto fake = std::async(std::launch::async, [&] {
+    Frames frames;
+    std::vector<Message> received;
+    std::string peer;
+    while (received.size() < 4 && receiveFrames(router, frames, std::chrono::milliseconds(2000))) {
+      peer.assign(static_cast<const char*>(frames[0].data()), frames[0].size());
+      received.push_back(decodeFrames(frames, 2, {}));
+      if (received.size() == 1) {  // HELLO
+        Message welcome = request(MessageType::Welcome, 1,
+                                  {{"reply_to", received[0].seq},
+                                   {"role", "fluid"},
+                                   {"dimension", 2},
+                                   {"solver_name", "fake"},
+                                   {"solver_version", "0"}});
+        welcome.arrays = welcomeArrays(InterfaceMesh{{1, 2}, {0, 0, 1, 0}, {0, 1}});
+        sendMessage(router, peer, std::move(welcome));
+      }
+    }
+    std::vector<std::string> types;
+    for (const Message& m : received) types.push_back(toString(m.type));
+    if (received.size() == 4) {
+      sendMessage(router, peer, request(MessageType::Ok, 2, {{"reply_to", received[1].seq}, {"step", 1}}));
+      sendMessage(router, peer, request(MessageType::Ok, 3, {{"reply_to", received[2].seq}, {"step", 2}}));
+      Message result = request(MessageType::Result, 4,
+                               {{"reply_to", received[3].seq},
+                                {"step", 2},
+                                {"iter", 0},
+                                {"status", "converged"},
+                                {"stats", Json::object()}});
+      result.arrays["force"] = Field{2, {1.0, 2.0, 3.0, 4.0}};
+      sendMessage(router, peer, std::move(result));
+    }
+    return types;
+  });
+  ClientOptions options;
+  options.replyTimeout = std::chrono::milliseconds(4000);  // fail, not hang, if the peer never answers
+  RemoteParticipant fluid("fake", endpoint, Role::Fluid, options);
+  fluid.handshake();
+  fluid.post({ControlRequest::Kind::Accept, 1});
+  fluid.post({ControlRequest::Kind::BeginStep, 2, 1e-3, 1e-3});
+  FieldMap in;
+  in["displacement"] = Field{2, {0.0, 0.0, 0.0, 0.0}};
+  fluid.postSolve(2, 0, in);
+  EXPECT_EQ(fluid.outstanding(), 3u);
+  EXPECT_THROW(fluid.postSolve(2, 1, in), std::logic_error);  // one SOLVE at a time
+  const SolveResult result = fluid.awaitResult();
+  EXPECT_EQ(fluid.outstanding(), 0u);
+  EXPECT_EQ(result.outputs.at("force").values, (std::vector<double>{1.0, 2.0, 3.0, 4.0}));
+  EXPECT_EQ(fake.get(), (std::vector<std::string>{"HELLO", "ACCEPT", "BEGIN_STEP", "SOLVE"}));
+}
+
 }  // namespace
 }  // namespace pfsi::protocol
