@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <sstream>
+#include <utility>
 
 #include "common/Log.hpp"
 
@@ -65,16 +66,21 @@ CouplingParticipant& Coupler::call(CouplingParticipant& p) {
 
 CouplingParticipant& Coupler::other(const CouplingParticipant& p) { return &p == &m_fluid ? m_structure : m_fluid; }
 
-template <class Wait>
-decltype(auto) Coupler::waitOn(CouplingParticipant& p, Wait&& wait) {
-  if (m_sentSinceWait) ++m_timings.roundTrips;
-  m_sentSinceWait = false;
+template <class Call>
+decltype(auto) Coupler::timed(CouplingParticipant& p, Call&& work) {
   struct Stopwatch {
     double start;
     double& wait;
     ~Stopwatch() { wait += wallSeconds() - start; }
   } stopwatch{wallSeconds(), &p == &m_fluid ? m_timings.waitFluid : m_timings.waitStructure};
-  return wait(call(p));
+  return work(call(p));
+}
+
+template <class Wait>
+decltype(auto) Coupler::waitOn(CouplingParticipant& p, Wait&& wait) {
+  if (m_sentSinceWait) ++m_timings.roundTrips;
+  m_sentSinceWait = false;
+  return timed(p, std::forward<Wait>(wait));
 }
 
 ExitCode Coupler::run() {
@@ -300,7 +306,7 @@ void Coupler::recordAccepted(const AcceptedStep& a) {
 }
 
 void Coupler::post(CouplingParticipant& p, const protocol::ControlRequest& request) {
-  call(p).post(request);
+  timed(p, [&](CouplingParticipant& q) { q.post(request); });
   ++(&p == &m_fluid ? m_outstandingFluid : m_outstandingStructure);
   ++(&p == &m_fluid ? m_timings.fluidRequests : m_timings.structureRequests);
   m_sentSinceWait = true;
@@ -328,7 +334,7 @@ void Coupler::awaitControls() {
 
 protocol::SolveResult Coupler::solve(CouplingParticipant& p, std::int64_t step, int iteration,
                                      const protocol::FieldMap& inputs) {
-  call(p).postSolve(step, iteration, inputs);
+  timed(p, [&](CouplingParticipant& q) { q.postSolve(step, iteration, inputs); });
   ++(&p == &m_fluid ? m_timings.fluidRequests : m_timings.structureRequests);
   m_sentSinceWait = true;
   awaitControls();

@@ -39,21 +39,22 @@ struct CouplingStatistics {
 };
 
 /// Wall-clock split of the coupler's time loop (summary_coupling.json "timings"), s. A wait is the time the coupler
-/// is blocked on a participant's reply: that participant's work plus the communication. Requests are queued
-/// (Coupler::post): the fluid's wait for its first RESULT of a step also covers its ACCEPT, OUTPUT and BEGIN_STEP,
-/// and the structure works on its own control requests meanwhile, so that the waits add up to the time the
-/// coupler is blocked.
+/// spends sending to a participant and blocked on its replies: that participant's work plus the communication.
+/// Requests are queued (Coupler::post): the fluid's wait for its first RESULT of a step also covers its ACCEPT,
+/// OUTPUT and BEGIN_STEP, and the structure works on its own control requests meanwhile, so that the waits add up
+/// to the time the coupler is blocked.
 struct CouplerTimings {
   double mappingSetup = 0.0;   ///< building the interface mapping after the handshake
   double loop = 0.0;           ///< the time loop (runSteps), first OUTPUT to the last accepted step
-  double waitFluid = 0.0;      ///< blocked on the fluid participant inside the loop
-  double waitStructure = 0.0;  ///< blocked on the structure participant inside the loop
+  double waitFluid = 0.0;      ///< sending to and blocked on the fluid participant inside the loop
+  double waitStructure = 0.0;  ///< sending to and blocked on the structure participant inside the loop
   long fluidRequests = 0, structureRequests = 0;
   /// Sequential round trips: how often the coupler started to wait after sending (2k per step of k iterations;
   /// requests sent together and awaited together count once).
   long roundTrips = 0;
   double couplerWork() const { return loop - waitFluid - waitStructure; }  ///< mapping, acceleration, control, I/O
 };
+
 class Coupler {
  public:
   /// `outDir` receives history_coupling.csv and summary_coupling.json.
@@ -105,8 +106,10 @@ class Coupler {
   /// Set who is being called, so that a lost participant can be told apart from the other.
   CouplingParticipant& call(CouplingParticipant& p);
   CouplingParticipant& other(const CouplingParticipant& p);
-  /// Runs `wait` (a wait on participant p) and adds its wall time to p's wait; counts a round trip when
-  /// something was sent since the last wait.
+  /// Runs `work` (a call to participant p: a send or a wait) and adds its wall time to p's wait.
+  template <class Call>
+  decltype(auto) timed(CouplingParticipant& p, Call&& work);
+  /// timed() for a wait; counts a round trip when something was sent since the last wait.
   template <class Wait>
   decltype(auto) waitOn(CouplingParticipant& p, Wait&& wait);
   void finish(ExitCode code, const std::string& status, const std::string& message, CouplingParticipant* skip);

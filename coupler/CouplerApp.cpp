@@ -13,7 +13,7 @@ namespace pfsi::coupler {
 namespace {
 const char* kUsage =
     "usage: coupler --scene FILE --check\n"
-    "       coupler --scene FILE --out DIR --fluid tcp://HOST:PORT --structure tcp://HOST:PORT";
+    "       coupler --scene FILE --out DIR --fluid ENDPOINT --structure ENDPOINT   (tcp://HOST:PORT or ipc:///PATH)";
 }
 
 CouplerArguments parseCouplerArguments(const std::vector<std::string>& args) {

@@ -1,6 +1,6 @@
 #pragma once
 // The `coupler` executable (docs/scene.md): `coupler --scene FILE --check` and
-// `coupler --scene FILE --out DIR --fluid tcp://HOST:PORT --structure tcp://HOST:PORT`.
+// `coupler --scene FILE --out DIR --fluid ENDPOINT --structure ENDPOINT` (tcp://HOST:PORT or ipc:///PATH).
 
 #include <functional>
 #include <memory>

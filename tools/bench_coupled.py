@@ -2,6 +2,7 @@
 """Wall-time split of a coupled run: fluid, structure, coupling (communication + coupler work), per accepted step.
 
 Usage: bench_coupled.py [SCENE] [--algorithms aitken,iqn-ils] [--set KEY=VALUE ...] [--out DIR] [--bin-dir DIR]
+                        [--transport ipc|tcp]
 
 Runs SCENE (default: the coarse steel bird panel of the regression suite, cases/bird_panel_steel.json with
 bird h = R/5, dt 4e-6 s, 0.8 ms) once per coupling algorithm through tools/launcher.py and prints one table row
@@ -13,7 +14,9 @@ per algorithm, from the timings the three processes write (summary_coupling.json
   sent to reply received) minus the participant's own time: messages, encoding, transport, scheduling,
 - coupler: the coupler's own work in its time loop (`timings.coupler_work_s`: mapping, acceleration, predictor,
   dt control, history),
-- coupling share = (communication + coupler) / the coupler's loop time.
+- coupling share = (communication + coupler) / the coupler's loop time,
+- round trips: the coupler's sequential round trips per step (`timings.round_trips`; "-" from a coupler that does
+  not count them).
 
 All per accepted step (rejected attempts included in the times). `--set KEY=VALUE` changes the scene further
 (dotted path, JSON value: `--set time.end=4e-4`). The runs use one core each process; on a shared machine the
@@ -55,7 +58,7 @@ def parse_set(text):
         return key, value
 
 
-def run(scene, algorithm, out_dir, bin_dir):
+def run(scene, algorithm, out_dir, bin_dir, transport=None):
     scene = json.loads(json.dumps(scene))
     scene["coupling"]["algorithm"] = algorithm
     scene["name"] = f"{scene['name']}_{algorithm.replace('-', '_')}"
@@ -63,7 +66,7 @@ def run(scene, algorithm, out_dir, bin_dir):
     scene_path = out_dir / "scene.json"
     scene_path.write_text(json.dumps(scene, indent=1))
     command = ["/usr/bin/python3", str(ROOT / "tools" / "launcher.py"), str(scene_path), "--out", str(out_dir / "run"),
-               "--no-plots"]
+               "--no-plots"] + (["--transport", transport] if transport else [])
     env = dict(os.environ)
     if bin_dir:
         env["PFSI_BIN_DIR"] = str(bin_dir)
@@ -100,6 +103,7 @@ def split(coupling, wall):
         "coupler": timings["coupler_work_s"] / steps,
         "loop": loop / steps,
         "share": (communication + timings["coupler_work_s"]) / loop if loop > 0 else float("nan"),
+        "round_trips": timings["round_trips"] / steps if "round_trips" in timings else None,
         "loop_total": loop,
         "wall": wall,
     }
@@ -107,17 +111,20 @@ def split(coupling, wall):
 
 def table(rows):
     lines = ["| algorithm | steps (rejected) | iterations mean / max | fluid ms/step | structure ms/step | "
-             "output ms/step | communication ms/step | coupler ms/step | step ms | coupling share | loop s | wall s |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "output ms/step | communication ms/step | coupler ms/step | step ms | coupling share | round trips/step | "
+             "loop s | wall s |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for algorithm, r in rows:
         if r is None:
-            lines.append(f"| {algorithm} | failed | | | | | | | | | | |")
+            lines.append(f"| {algorithm} | failed | | | | | | | | | | | |")
             continue
         lines.append(
             f"| {algorithm} | {r['steps']} ({r['rejected']}) | {r['iterations_mean']:.2f} / {r['iterations_max']} | "
             f"{1e3 * r['fluid']:.2f} | {1e3 * r['structure']:.2f} | {1e3 * r['output']:.2f} | "
             f"{1e3 * r['communication']:.3f} | {1e3 * r['coupler']:.3f} | {1e3 * r['loop']:.2f} | "
-            f"{100 * r['share']:.2f} % | {r['loop_total']:.1f} | {r['wall']:.1f} |")
+            f"{100 * r['share']:.2f} % | "
+            f"{'-' if r['round_trips'] is None else format(r['round_trips'], '.2f')} | "
+            f"{r['loop_total']:.1f} | {r['wall']:.1f} |")
     return "\n".join(lines)
 
 
@@ -128,6 +135,7 @@ def main(argv=None):
     parser.add_argument("--set", action="append", type=parse_set, default=[], metavar="KEY=VALUE")
     parser.add_argument("--out", default="/tmp/pfsi_bench_coupled")
     parser.add_argument("--bin-dir", help="folder of the executables (default $PFSI_BIN_DIR or build/bin)")
+    parser.add_argument("--transport", choices=("ipc", "tcp"), help="the launcher's --transport (default its own)")
     args = parser.parse_args(argv)
     scene_path = Path(args.scene) if args.scene else DEFAULT_SCENE
     scene = json.loads(scene_path.read_text())
@@ -137,8 +145,8 @@ def main(argv=None):
         set_path(scene, key, value)
     rows = []
     for algorithm in args.algorithms.split(","):
-        rows.append((algorithm, run(scene, algorithm, Path(args.out) / algorithm, args.bin_dir)))
-    print(f"scene {scene_path.name}, changes {json.dumps(changes)}")
+        rows.append((algorithm, run(scene, algorithm, Path(args.out) / algorithm, args.bin_dir, args.transport)))
+    print(f"scene {scene_path.name}, changes {json.dumps(changes)}, transport {args.transport or 'default'}")
     print(table(rows))
     return 0 if all(r is not None for _, r in rows) else 1
 

@@ -24,6 +24,7 @@ import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 from pathlib import Path
@@ -489,9 +490,11 @@ def signal_group(process, sig):
 class Runner:
     """Starts the processes, watches them, stops them all on failure or interruption."""
 
-    def __init__(self, processes, progress):
+    def __init__(self, processes, progress, transport="ipc"):
         self.processes = processes
         self.progress = progress
+        self.transport = transport
+        self.socket_dir = None   # ipc: the folder of the participants' socket files, removed by cleanup()
         self.interrupted = None
         self.first_failure = None
         self.lost_reports = []   # names of participants the others reported lost, in order
@@ -499,9 +502,12 @@ class Runner:
 
     def start(self, scene_path, out_dir):
         coupled = len(self.processes) == 3
+        if coupled and self.transport == "ipc":
+            self.socket_dir = tempfile.mkdtemp(prefix="pfsi-", dir="/tmp")
         for process in self.processes:
             if coupled and process.role != "coupler":
-                process.endpoint = f"tcp://127.0.0.1:{free_port()}"
+                process.endpoint = (f"ipc://{self.socket_dir}/{process.role}.sock" if self.socket_dir
+                                    else f"tcp://127.0.0.1:{free_port()}")
         fluid = next((p for p in self.processes if p.role == "fluid"), None)
         structure = next((p for p in self.processes if p.role == "structure"), None)
         for process in self.processes:   # participants first: they bind, the coupler connects
@@ -527,6 +533,11 @@ class Runner:
 
     def running(self):
         return [p for p in self.processes if p.exit_code is None]
+
+    def cleanup(self):
+        """Remove the ipc socket files (libzmq leaves them behind) and their folder."""
+        if self.socket_dir:
+            shutil.rmtree(self.socket_dir, ignore_errors=True)
 
     def poll(self):
         """Record the processes that ended; report each unexpected end by name. Of the ends seen in one poll, a
@@ -865,6 +876,9 @@ def parse_arguments(argv):
     parser.add_argument("--out", help="output folder (default out/<scene name>/)")
     parser.add_argument("--bin-dir", help="folder of the executables (default $PFSI_BIN_DIR or build/bin)")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    parser.add_argument("--transport", choices=("ipc", "tcp"), default="ipc",
+                        help="how the coupler reaches the participants: ipc (Unix domain sockets in a fresh folder "
+                             "under /tmp, default) or tcp (loopback ports)")
     parser.add_argument("--progress-interval", type=float, default=10.0,
                         help="seconds between progress lines when stderr is not a terminal (default 10)")
     return parser.parse_args(argv)
@@ -914,7 +928,7 @@ def main(argv):
         sys.stderr.write(f"pfsi: bad input: --out: cannot prepare the output folder {out_dir}: {error}\n")
         return EXIT_BAD_INPUT
     progress = Progress(float(timing["end"]), args.progress_interval)
-    runner = Runner(processes, progress)
+    runner = Runner(processes, progress, args.transport)
 
     def on_signal(signum, _frame):
         if runner.interrupted is not None:   # a second Ctrl-C: kill at once
@@ -925,8 +939,11 @@ def main(argv):
     signal.signal(signal.SIGTERM, on_signal)
     progress.message(f"pfsi: {name}: starting {', '.join(p.name for p in processes)}; "
                      f"effects: {', '.join(base['effects']) or 'none'}; output in {out_dir}")
-    runner.start(scene_path, out_dir)
-    runner.wait()
+    try:
+        runner.start(scene_path, out_dir)
+        runner.wait()
+    finally:
+        runner.cleanup()
 
     code, message, lost = runner.outcome()
     history = join_histories(out_dir, components, float(timing["end"]))

@@ -63,6 +63,11 @@ std::string endpointFor(const std::string& transport) {
   return "ipc:///tmp/pfsi_bench_coupling_" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
 }
 
+/// libzmq (4.3) leaves an ipc:// socket file behind when the socket closes: remove it.
+void removeSocketFile(const std::string& endpoint) {
+  if (endpoint.rfind("ipc://", 0) == 0) std::remove(endpoint.c_str() + 6);
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
@@ -74,7 +79,8 @@ double median(std::vector<double> v) {
 std::vector<double> rawRoundTrips(std::size_t nodes, int iterations, const std::string& transport) {
   zmq::context_t serverContext(1), clientContext(1);
   zmq::socket_t router(serverContext, ZMQ_ROUTER);
-  router.bind(transport == "tcp" ? std::string("tcp://127.0.0.1:*") : endpointFor(transport));
+  const std::string bound = transport == "tcp" ? std::string("tcp://127.0.0.1:*") : endpointFor(transport);
+  router.bind(bound);
   router.set(zmq::sockopt::rcvtimeo, 10000);
   const std::string endpoint = router.get(zmq::sockopt::last_endpoint);
   const std::size_t bytes = 2 * nodes * sizeof(double);
@@ -107,6 +113,7 @@ std::vector<double> rawRoundTrips(std::size_t nodes, int iterations, const std::
     times.push_back(std::chrono::duration<double, std::micro>(Clock::now() - start).count());
   }
   server.get();
+  removeSocketFile(bound);
   return times;
 }
 
@@ -130,6 +137,7 @@ std::vector<double> frameworkIterations(std::size_t nodes, int iterations, const
   }
   fluid.shutdown();
   served.get();
+  removeSocketFile(endpoint);
   return times;
 }
 
