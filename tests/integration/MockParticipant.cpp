@@ -15,13 +15,16 @@ Fault readFault(const JsonView& section) {
   Fault fault;
   const auto spec = section.optionalObject("fault");
   if (!spec) return fault;
-  spec->allowOnly({"step", "mode", "count"});
+  spec->allowOnly({"step", "mode", "count", "at"});
   const std::string mode = spec->choice("mode", {"not_converged", "crash", "hang"});
   fault.mode = mode == "not_converged" ? Fault::Mode::NotConverged
                : mode == "crash"       ? Fault::Mode::Crash
                                        : Fault::Mode::Hang;
   fault.step = spec->integer("step", Range::closed(0, 1e9));
   fault.count = spec->integer("count", 1, Range::closed(1, 1e9));
+  fault.atAccept = spec->choice("at", "solve", {"solve", "accept"}) == "accept";
+  PFSI_CHECK(!fault.atAccept || fault.mode == Fault::Mode::Crash, spec->childPath("at"),
+             "\"accept\" needs mode \"crash\"");
   return fault;
 }
 
@@ -52,7 +55,8 @@ protocol::SolveResult MockSolver::solve(std::int64_t step, int iteration, const 
   ++m_stepSolves;
   ++m_totalSolves;
   protocol::SolveResult result;
-  if (m_fault.mode != Fault::Mode::None && step >= m_fault.step && m_faultsInjected < m_fault.count) {
+  if (m_fault.mode != Fault::Mode::None && !m_fault.atAccept && step >= m_fault.step &&
+      m_faultsInjected < m_fault.count) {
     ++m_faultsInjected;
     switch (m_fault.mode) {
       case Fault::Mode::NotConverged:
@@ -77,6 +81,11 @@ protocol::SolveResult MockSolver::solve(std::int64_t step, int iteration, const 
 }
 
 void MockSolver::acceptStep() {
+  if (m_fault.atAccept && m_step >= m_fault.step) {
+    // While the coupler has the next step's requests queued behind this ACCEPT (docs/protocol.md §5).
+    logError("fault injection: crashing on the ACCEPT of step " + std::to_string(m_step));
+    std::abort();
+  }
   commit();
   ++m_stepsAccepted;
   std::vector<double> row{m_time, static_cast<double>(m_step), m_dt, static_cast<double>(m_stepSolves)};

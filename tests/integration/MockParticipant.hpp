@@ -27,6 +27,7 @@ struct Fault {
   Mode mode = Mode::None;
   std::int64_t step = 0;
   int count = 1;
+  bool atAccept = false;  ///< "at": "accept": crash while handling the ACCEPT of `step` (mode crash only)
 };
 Fault readFault(const JsonView& section);
 

@@ -127,6 +127,26 @@ class Failures(unittest.TestCase):
         self.assertIn("SIGABRT", summary["message"])
         self.assertGreaterEqual(summary["steps"], 1)
 
+    def test_participant_crashing_while_requests_are_queued_is_lost_with_exit_4(self):
+        # The participant aborts while handling the ACCEPT of step 4: the coupler has already queued the next
+        # BEGIN_STEP to both and the fluid's first SOLVE of step 5 behind it (docs/protocol.md §5). The loss is
+        # named, nothing is left, and the run keeps exactly the steps both participants accepted (1-3: step 4 is
+        # recorded only once both ACCEPTs are confirmed).
+        for victim, section in (("mock_structure", "structure"), ("mock_fluid", "fluid")):
+            with self.subTest(victim=victim):
+                content = scene(name=f"queued_{victim}", **{section: {"fault": {"step": 4, "mode": "crash",
+                                                                                "at": "accept"}}})
+                run = LauncherRun(self, f"queued_{victim}", content)
+                started = time.monotonic()
+                self.assertEqual(run.wait(), 4, run.stderr())
+                print(f"\n{victim} crashed on a queued ACCEPT: every process gone after "
+                      f"{time.monotonic() - started:.2f} s from the start")
+                self.assert_nothing_left(run)
+                summary = read_summary(run.out)
+                self.assertEqual((summary["status"], summary["lost_participant"]), ("participant_lost", victim))
+                self.assertIn("SIGABRT", summary["message"])
+                self.assertEqual([r["step"] for r in run.history_rows("coupling")], [1, 2, 3])
+
     def test_interrupting_the_launcher_stops_every_process(self):
         for sig, code in ((signal.SIGINT, 130), (signal.SIGTERM, 143)):
             with self.subTest(signal=sig.name):
