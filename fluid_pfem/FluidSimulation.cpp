@@ -12,12 +12,36 @@ FluidSimulation::FluidSimulation(FluidScene scene) : m_scene(std::move(scene)) {
   for (const FluidBody& b : m_scene.geometry.bodies) m_bodies.push_back({b.density, b.viscosity});
   buildParticles(m_scene.geometry, m_state.particles);
   remesh(m_state.particles, m_state.mesh, m_scene.remesh);
+  if (m_scene.nodalMassCorrection > 0) {
+    // Nodal masses: rho times the nodal fluid area on the first mesh (rho h^2 for a node in no triangle).
+    Particles& p = m_state.particles;
+    const std::vector<double> area = nodalFluidAreas(p, m_state.mesh);
+    p.mass.assign(p.size(), 0.0);
+    for (std::size_t a = 0; a < p.size(); ++a) {
+      if (p.isWall(a)) continue;
+      const double rho = m_bodies[static_cast<std::size_t>(p.bodyId[a])].density;
+      p.mass[a] = rho * (m_state.mesh.inMesh[a] ? area[a] : p.h[a] * p.h[a]);
+    }
+  }
   m_state.wallReactions.assign(m_state.particles.size(), Vec2::Zero());
   for (const ProbeSpec& probe : m_scene.probes)
     m_probeParticle.push_back(probe.wall >= 0 ? nearestWallParticle(m_state.particles, probe.wall, probe.point) : -1);
   for (std::size_t a = 0; a < m_state.particles.size(); ++a)
     if (m_state.particles.isWall(a) && m_scene.interfaceWalls[m_state.particles.wallId[a]])
       m_interface.push_back(static_cast<int>(a));
+}
+
+std::vector<double> nodalAreaRates(const Particles& particles, const FluidMesh& mesh,
+                                   const std::vector<FluidProperties>& bodies, double relaxation, double dt) {
+  std::vector<double> rate(particles.size(), 0.0);
+  if (!particles.hasMass() || !(dt > 0)) return rate;
+  const std::vector<double> area = nodalFluidAreas(particles, mesh);
+  for (std::size_t a = 0; a < particles.size(); ++a) {
+    if (particles.isWall(a) || !mesh.inMesh[a]) continue;
+    const double rho = bodies[static_cast<std::size_t>(particles.bodyId[a])].density;
+    rate[a] = -relaxation * (area[a] - particles.mass[a] / rho) / dt;
+  }
+  return rate;
 }
 
 StepReport FluidSimulation::attemptStep(double dt) {
@@ -27,6 +51,8 @@ StepReport FluidSimulation::attemptStep(double dt) {
   const double areaBefore = meshArea(m_state.particles, m_state.mesh);
   report.remeshStats = remesh(m_state.particles, m_state.mesh, m_scene.remesh, dt);
   const double areaRemeshed = meshArea(m_state.particles, m_state.mesh);
+  if (m_scene.nodalMassCorrection > 0)
+    m_solver.setNodalAreaRates(nodalAreaRates(m_state.particles, m_state.mesh, m_bodies, m_scene.nodalMassCorrection, dt));
   const PspgStepResult result = m_solver.step(m_state.particles, m_state.mesh, m_bodies, m_scene.solver, dt);
   report.status = result.status;
   report.message = result.message;

@@ -29,6 +29,12 @@ struct StepReport {
   Vec2 absorbedImpulse{0, 0};  ///< momentum of the nodes removed at walls, added to the wall reactions, N s/m
 };
 
+/// The nodal mass correction's area sources (docs/fluid.md "Mass"): per particle q_a = -r (A_a - m_a / rho_a) / dt
+/// for the fluid nodes in the mesh (A_a = nodalFluidAreas, m_a = Particles::mass, rho_a its body's density), 0
+/// elsewhere and everywhere when the particles carry no masses. Their sum is -r (A - sum_meshed m_a / rho) / dt.
+std::vector<double> nodalAreaRates(const Particles& particles, const FluidMesh& mesh,
+                                   const std::vector<FluidProperties>& bodies, double relaxation, double dt);
+
 class FluidSimulation {
  public:
   /// Build the particles of the scene's bodies and walls and the initial mesh (throws InputError on bad geometry).

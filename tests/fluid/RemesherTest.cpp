@@ -435,6 +435,84 @@ TEST(Remesher, NodeCountStaysBoundedUnderRandomStirring) {
   EXPECT_NEAR(meshArea(p, mesh) / (width * height), 1.0, 1e-3);
 }
 
+// Nodal masses (Particles::mass, the nodal mass correction): node addition splits them (each fluid vertex of the
+// host triangle hands over the mass of A_T / (3 n_f) of its nodal area; the ends of a split surface edge that of
+// A_T / (2 n_f)), removal shares a removed node's mass (close pair or wall) among the fluid nodes that stay within
+// 1.5 h of it, so the sum is conserved exactly through addition and removal, and only the particles dropped
+// outside the domain box take theirs away (reported). Stirred block (as in VortexStirredBlockWithAddRemoveDoesNotDrift)
+// with a floor under it, 300 cycles.
+TEST(Remesher, NodalMassesAreSplitAndMergedWithoutLoss) {
+  const int nx = 24, ny = 12;
+  const double h = 0.01, width = nx * h, height = ny * h, rho = 1000;
+  Particles p;
+  addWall(p, {-2 * h, -0.5 * h}, {width + 2 * h, -0.5 * h}, h, 0);
+  addLattice(p, nx, ny, h, {0, 0});
+  FluidMesh mesh;
+  RemeshSettings settings;
+  remesh(p, mesh, settings);
+  const std::vector<double> area = nodalFluidAreas(p, mesh);
+  p.mass.assign(p.size(), 0.0);
+  double total0 = 0;
+  for (std::size_t a = 0; a < p.size(); ++a)
+    if (!p.isWall(a)) total0 += (p.mass[a] = rho * (mesh.inMesh[a] ? area[a] : h * h));
+  const double step = 0.1 * h * height / kPi;
+  const auto velocity = [&](const Vec2& x) {
+    const double sx = std::sin(kPi * x.x() / width), cx = std::cos(kPi * x.x() / width);
+    const double sy = std::sin(kPi * x.y() / height), cy = std::cos(kPi * x.y() / height);
+    return Vec2(sx * cy * kPi / height, -cx * sy * kPi / width);
+  };
+  int added = 0, removed = 0;
+  double worstMismatch = 0;
+  for (int cycle = 0; cycle < 300; ++cycle) {
+    for (std::size_t a = 0; a < p.size(); ++a)
+      if (!p.isWall(a)) p.x[a] += step * velocity(p.x[a] + 0.5 * step * velocity(p.x[a]));
+    const RemeshStats stats = remesh(p, mesh, settings);
+    added += stats.added;
+    removed += stats.removed;
+    ASSERT_TRUE(p.hasMass());
+    ASSERT_EQ(stats.droppedOutside, 0);
+    double total = 0;
+    for (std::size_t a = 0; a < p.size(); ++a) {
+      if (p.isWall(a)) {
+        ASSERT_EQ(p.mass[a], 0.0);
+        continue;
+      }
+      ASSERT_GT(p.mass[a], 0.0) << "cycle " << cycle << " node " << a;
+      total += p.mass[a];
+    }
+    ASSERT_NEAR(total, total0, 1e-12 * total0) << "cycle " << cycle;
+    worstMismatch = std::max(worstMismatch, std::abs(meshArea(p, mesh) - total / rho) / (total0 / rho));
+  }
+  EXPECT_GT(added, 0);
+  EXPECT_GT(removed, 0);
+  std::printf("nodal masses: added %d removed %d, worst |A - M/rho| %.3g %%\n", added, removed, 100 * worstMismatch);
+  // A node pushed to the floor is removed there; its mass goes to the fluid nodes around it.
+  std::size_t low = p.size();
+  for (std::size_t a = 0; a < p.size(); ++a)
+    if (!p.isWall(a) && (low == p.size() || p.x[a].y() < p.x[low].y())) low = a;
+  p.x[low].y() = -0.5 * h + 0.05 * h;
+  RemeshStats stats = remesh(p, mesh, settings);
+  EXPECT_GE(stats.removed, 1);
+  double total = 0;
+  for (double m : p.mass) total += m;
+  EXPECT_NEAR(total, total0, 1e-12 * total0);
+  // A node leaving the domain box takes its mass with it, and it is reported (no addition: a stretched surface edge
+  // to the leaving node would be split first and keep part of its mass).
+  settings = noAddRemove();
+  settings.domainMax = {1e30, height + 2 * h};
+  std::size_t high = 0;
+  for (std::size_t a = 0; a < p.size(); ++a)
+    if (!p.isWall(a) && (p.isWall(high) || p.x[a].y() > p.x[high].y())) high = a;
+  const double leaving = p.mass[high];
+  p.x[high].y() = height + 3 * h;
+  stats = remesh(p, mesh, settings);
+  EXPECT_EQ(stats.droppedOutside, 1);
+  EXPECT_DOUBLE_EQ(stats.massDropped, leaving);
+  total = 0;
+  for (double m : p.mass) total += m;
+  EXPECT_NEAR(total, total0 - leaving, 1e-12 * total0);
+}
+
 TEST(Remesher, DropsFluidOutsideDomainOrNotFinite) {
   const double h = 0.01;
   Particles p;
