@@ -422,7 +422,7 @@ int flagTooClose(const Particles& particles, const std::vector<bool>& surface, c
   // anywhere): its area goes to its ring when the mesh is rebuilt without it, so no single node piles up mass.
   std::vector<std::size_t> receivers;
   const auto handOverNearest = [&](std::size_t node) {
-    if (!mass || !((*mass)[node] > 0)) return;
+    if (!mass || (*mass)[node] == 0) return;
     const Vec2& x = particles.x[node];
     const double limit = 1.5 * particles.h[node];
     const Vec2 box(limit, limit);
