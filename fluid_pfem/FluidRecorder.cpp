@@ -7,15 +7,6 @@ namespace pfsi::fluid {
 
 namespace {
 
-/// Sum of the nodal masses (Particles::mass), 0 when they are not in use.
-double nodalMassSum(const Particles& particles) {
-  double sum = 0;
-  if (particles.hasMass())
-    for (double m : particles.mass) sum += m;
-  return sum;
-}
-
-
 /// Impact direction: the scene's target normal, else the direction of the initial momentum, else of gravity.
 Vec2 impactDirection(const FluidScene& scene, const FluidTotals& initial) {
   if (scene.target.normalGiven) return scene.target.normal;
@@ -71,7 +62,6 @@ FluidRecorder::FluidRecorder(const std::string& directory, const FluidSimulation
     : m_history(directory + "/history_fluid.csv", historyColumns(sim.scene())), m_frames(directory, "fluid") {
   m_initial = fluidTotals(sim.state().particles, sim.state().mesh, sim.bodies());
   m_last = m_initial;
-  m_nodalMassInitial = m_nodalMassLast = nodalMassSum(sim.state().particles);
   m_normal = impactDirection(sim.scene(), m_initial);
   m_steadyProbe = sim.scene().steady ? sim.scene().steady->probe : -1;
   m_gravity = sim.scene().solver.gravity;
@@ -81,7 +71,6 @@ void FluidRecorder::recordStep(const FluidSimulation& sim, const StepReport& rep
   const FluidScene& scene = sim.scene();
   const FluidSimulation::State& s = sim.state();
   m_last = fluidTotals(s.particles, s.mesh, sim.bodies());
-  m_nodalMassLast = nodalMassSum(s.particles);
   const double drift = m_initial.area > 0 ? m_last.area / m_initial.area - 1 : 0;
   m_areaDriftMax = std::max(m_areaDriftMax, std::abs(drift));
   std::vector<double> row = {s.time,
@@ -114,7 +103,6 @@ void FluidRecorder::recordStep(const FluidSimulation& sim, const StepReport& rep
   row.push_back(m_initial.area > 0 ? m_areaChangeSolver / m_initial.area : 0);
   m_areaCorrection += report.remeshStats.areaCorrection;
   m_areaDropped += report.remeshStats.areaDropped;
-  m_massDropped += report.remeshStats.massDropped;
   row.push_back(m_initial.area > 0 ? m_areaCorrection / m_initial.area : 0);
   row.push_back(report.remeshStats.added);
   row.push_back(report.remeshStats.removed);
@@ -174,12 +162,6 @@ Json FluidRecorder::metrics() const {
   // difference), and the area that left with the particles dropped outside the domain box.
   m["area_correction"] = m_initial.area > 0 ? m_areaCorrection / m_initial.area : 0.0;
   m["area_dropped_outside"] = m_initial.area > 0 ? m_areaDropped / m_initial.area : 0.0;
-  // nodal_mass_correction: the sum of the particles' masses (conserved by the remesher except for the particles
-  // dropped outside the domain box, mass_dropped_outside), relative to the initial sum; 0 when off.
-  if (m_nodalMassInitial > 0) {
-    m["nodal_mass_drift"] = m_nodalMassLast / m_nodalMassInitial - 1;
-    m["mass_dropped_outside"] = m_massDropped / m_nodalMassInitial;
-  }
   m["fluid_mass_initial"] = m_initial.mass;
   m["fluid_mass_final"] = m_last.mass;
   m["mass_drift"] = m_initial.mass > 0 ? m_last.mass / m_initial.mass - 1 : 0.0;

@@ -47,8 +47,6 @@ class FluidRecorder {
   double m_areaDriftMax = 0;
   double m_areaChangeRemesh = 0, m_areaChangeSolver = 0;  ///< cumulated, m^2
   double m_areaCorrection = 0, m_areaDropped = 0;         ///< cumulated (conserve_area; domain box), m^2
-  double m_nodalMassInitial = 0, m_nodalMassLast = 0;     ///< sum of Particles::mass (nodal mass correction), kg/m
-  double m_massDropped = 0;                               ///< cumulated nodal mass dropped outside the box, kg/m
   double m_impulse = 0, m_forcePeak = 0;
   int m_steadyProbe = -1;
   double m_steadyTime = 0, m_steadyForce = 0, m_steadyPressure = 0;

@@ -74,14 +74,6 @@ void readSolver(const JsonView& fluid, FluidScene& s) {
   s.solver.volumeCorrection = fluid.number("volume_correction", 0.0, Range::closed(0, 1));
   PFSI_CHECK(s.solver.volumeCorrection == 0 || s.solver.surfacePressureMode == SurfacePressureMode::Weak,
              fluid.childPath("volume_correction"), "needs fluid.free_surface.pressure \"weak\" (got \"strong\")");
-  s.nodalMassCorrection = fluid.number("nodal_mass_correction", 0.0, Range::closed(0, 1));
-  PFSI_CHECK(s.nodalMassCorrection == 0 || s.solver.surfacePressureMode == SurfacePressureMode::Weak,
-             fluid.childPath("nodal_mass_correction"), "needs fluid.free_surface.pressure \"weak\" (got \"strong\")");
-  PFSI_CHECK(s.nodalMassCorrection == 0 || s.solver.volumeCorrection == 0, fluid.childPath("nodal_mass_correction"),
-             "cannot be combined with fluid.volume_correction");
-  s.nodalMassRemap = fluid.boolean("nodal_mass_remap", false);
-  PFSI_CHECK(!s.nodalMassRemap || s.nodalMassCorrection > 0, fluid.childPath("nodal_mass_remap"),
-             "needs fluid.nodal_mass_correction > 0");
 }
 
 void readRemesh(const JsonView& fluid, FluidScene& s) {
@@ -223,7 +215,7 @@ FluidScene readFluidScene(const Json& scene) {
   s.time = readTime(root.object("time"));
   const JsonView fluid = root.object("fluid");
   fluid.allowOnly({"solver", "scheme", "split_preconditioner", "bodies", "walls", "gravity", "surface_pressure", "wall_slip", "picard", "alpha",
-                   "free_surface", "volume_correction", "nodal_mass_correction", "nodal_mass_remap", "remesh", "probes", "target", "steady", "front"});
+                   "free_surface", "volume_correction", "remesh", "probes", "target", "steady", "front"});
   s.geometry = readFluidGeometry(fluid);
   readWallFlags(fluid, s);
   readSolver(fluid, s);

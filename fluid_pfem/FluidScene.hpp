@@ -57,12 +57,6 @@ struct FluidScene {
   std::vector<std::string> wallNames;  ///< fluid.walls[k].name, default "wall<k>"
   std::vector<bool> interfaceWalls;    ///< fluid.walls[k].interface: the structure's wetted edge when coupled
   PspgSettings solver;
-  /// Nodal mass correction r in [0, 1] (`fluid.nodal_mass_correction`, 0 = off; docs/fluid.md "Mass"): particles
-  /// carry masses, and the continuity row of each fluid node gets the area source -r (A_a - m_a / rho) / dt.
-  double nodalMassCorrection = 0;
-  /// `fluid.nodal_mass_remap` (with nodalMassCorrection): at each remesh the masses follow the re-triangulation's
-  /// redistribution of the nodal areas, except the net area made or lost by each connected patch of changed faces.
-  bool nodalMassRemap = false;
   RemeshSettings remesh;
   TimeSettings time;
   std::vector<ProbeSpec> probes;

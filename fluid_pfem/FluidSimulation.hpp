@@ -29,20 +29,6 @@ struct StepReport {
   Vec2 absorbedImpulse{0, 0};  ///< momentum of the nodes removed at walls, added to the wall reactions, N s/m
 };
 
-/// The nodal mass correction's area sources (docs/fluid.md "Mass"): per particle q_a = -r (A_a - m_a / rho_a) / dt
-/// for the fluid nodes in the mesh (A_a = nodalFluidAreas, m_a = Particles::mass, rho_a its body's density), 0
-/// elsewhere and everywhere when the particles carry no masses. Their sum is -r (A - sum_meshed m_a / rho) / dt.
-std::vector<double> nodalAreaRates(const Particles& particles, const FluidMesh& mesh,
-                                   const std::vector<FluidProperties>& bodies, double relaxation, double dt);
-
-/// Per particle of `after`, its share of the net area the remeshing made (m^2): the faces that are in one mesh and
-/// not in the other (same tags, same positions) are joined into patches through shared edges; each patch's net
-/// area (new minus old faces) goes to the fluid vertices of its new faces (A_f / n_f), or, when it only lost faces,
-/// to the surviving fluid vertices of its old ones. A flip or a node addition inside the fluid nets zero. The sum is
-/// the change of the mesh area.
-void nodalAreaCreation(const Particles& before, const FluidMesh& meshBefore, const Particles& after,
-                       const FluidMesh& meshAfter, std::vector<double>& created);
-
 class FluidSimulation {
  public:
   /// Build the particles of the scene's bodies and walls and the initial mesh (throws InputError on bad geometry).

@@ -5,8 +5,7 @@
 namespace pfsi::fluid {
 
 std::size_t Particles::add(const Vec2& pos, const Vec2& vel, double pressure, NodeKind k, int wall, int body,
-                           double spacing, std::int64_t id, double particleMass) {
-  if (hasMass()) mass.push_back(particleMass);
+                           double spacing, std::int64_t id) {
   x.push_back(pos);
   v.push_back(vel);
   vStep.push_back(vel);
@@ -34,7 +33,6 @@ void compact(std::vector<T>& values, const std::vector<bool>& remove) {
 
 void Particles::erase(const std::vector<bool>& remove) {
   assert(remove.size() == size());
-  if (hasMass()) compact(mass, remove);
   compact(x, remove);
   compact(v, remove);
   compact(vStep, remove);

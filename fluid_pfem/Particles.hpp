@@ -30,19 +30,12 @@ struct Particles {
   std::vector<int> bodyId;          ///< index of the fluid body a fluid particle came from, -1 for walls
   std::vector<double> h;            ///< target spacing at the particle, m
   std::vector<std::int64_t> tag;    ///< stable id (wall particles keep theirs: used for coupling and probes)
-  /// Optional nodal mass per particle, kg/m (the nodal mass correction, docs/fluid.md "Mass"): in use only when it
-  /// has size() entries (hasMass()); empty otherwise (tests build Particles by hand). Wall particles carry 0.
-  /// When in use, add() appends `particleMass`, erase() compacts it, and the remesher splits and merges it on node
-  /// addition and removal so that the sum is conserved except for the particles dropped outside the domain box.
-  std::vector<double> mass;
 
   std::size_t size() const { return x.size(); }
   bool isWall(std::size_t i) const { return kind[i] == NodeKind::Wall; }
-  /// True when the nodal masses are in use (one per particle, at least one particle).
-  bool hasMass() const { return !mass.empty() && mass.size() == x.size(); }
-  /// Append one particle (vStep = vel; its mass, if masses are in use); returns its index.
+  /// Append one particle (vStep = vel); returns its index.
   std::size_t add(const Vec2& pos, const Vec2& vel, double pressure, NodeKind k, int wall, int body, double spacing,
-                  std::int64_t id, double particleMass = 0);
+                  std::int64_t id);
   /// Remove the particles flagged in `remove` (size() entries), keeping the order of the others.
   void erase(const std::vector<bool>& remove);
 };

@@ -360,11 +360,6 @@ bool PspgSolver::assemble(const Particles& particles, const FluidMesh& mesh,
     }
     scatter(e, index, T.transpose() * s.matrix * T, T.transpose() * (s.rhs - s.matrix * fixed), values);
   }
-  // Nodal mass correction (setNodalAreaRates): the continuity row of node a asks for the area rate q_a, next to the
-  // uniform m_dilatation above: int N_a div v + PSPG = q_a.
-  if (m_nodalAreaRate.size() == particles.size())
-    for (std::size_t a = 0; a < particles.size(); ++a)
-      if (m_nodalAreaRate[a] != 0 && m_dofs[a].pressure >= 0) m_rhs(m_dofs[a].pressure) -= m_nodalAreaRate[a];
   const std::vector<Vec2> loads = surfaceLoads(particles, mesh, x, settings.surfacePressure);
   for (std::size_t a = 0; a < particles.size(); ++a)
     for (int j = 0; j < 2; ++j)

@@ -11,7 +11,6 @@
 #include <Eigen/Sparse>
 #include <Eigen/UmfPackSupport>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "common/Status.hpp"
@@ -112,10 +111,6 @@ class PspgSolver {
   /// unchanged.
   PspgStepResult step(Particles& particles, const FluidMesh& mesh, const std::vector<FluidProperties>& bodies,
                       const PspgSettings& settings, double dt);
-  /// Nodal area sources for the coming steps (the nodal mass correction, docs/fluid.md "Mass"): q_a (m^2/s) on the
-  /// continuity row of node a, so that with the weak surface pressure the step changes the mesh area by dt sum q_a.
-  /// Used only while it has one entry per particle (empty: none).
-  void setNodalAreaRates(std::vector<double> rates) { m_nodalAreaRate = std::move(rates); }
 
  private:
   struct NodeDofs {
@@ -144,7 +139,6 @@ class PspgSolver {
 
   double m_referenceArea = -1;  ///< A_ref of the volume correction (mesh area of the first step), -1 before it
   double m_dilatation = 0;      ///< this step's uniform dilatation source s, 1/s
-  std::vector<double> m_nodalAreaRate;  ///< per particle: nodal area source q_a, m^2/s (empty: none)
   std::vector<NodeDofs> m_dofs;
   /// v_n per node for the inertia and PSPG history terms: particles.v, but at free-slip wall particles the wall's
   /// normal component plus the tangential component of the mean v_n of the adjacent fluid particles.

@@ -10,7 +10,6 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <unordered_map>
 #include <utility>
 
 namespace pfsi::fluid {
@@ -175,7 +174,6 @@ struct Workspace {
   std::vector<bool> surface;  ///< per particle: exposed in the previous mesh (see exposed())
   std::vector<std::array<std::int64_t, 3>> surfaceTriangles;  ///< sorted tag triples of previous all-exposed triangles
   std::vector<double> nodeArea;     ///< per particle: a third of the area of its triangles (node addition)
-  std::vector<double> fluidArea;    ///< per particle: nodalFluidAreas of the previous mesh (nodal masses only)
   std::vector<Vec2> addedPoints;    ///< positions of the nodes added this step
   PointGrid grid;
   PreviousDomain previousDomain;
@@ -240,8 +238,6 @@ std::pair<int, int> addNodes(Particles& particles, const FluidMesh& mesh, const 
   std::int64_t nextTag = 0;
   for (std::int64_t t : particles.tag) nextTag = std::max(nextTag, t + 1);
   const std::size_t n = particles.size();
-  const bool withMass = particles.hasMass();
-  if (withMass) ws.fluidArea = nodalFluidAreas(particles, mesh);
   double hMax = 0;
   for (double hi : particles.h) hMax = std::max(hMax, hi);
   ws.grid.build(particles.x, std::max(settings.addDistanceFactor, 1e-3) * hMax);
@@ -283,8 +279,8 @@ std::pair<int, int> addNodes(Particles& particles, const FluidMesh& mesh, const 
     const auto& tri = mesh.triangles[cand.triangle];
     const int a = tri[0], b = tri[1], c = tri[2];
     const Vec2 &xa = particles.x[a], &xb = particles.x[b], &xc = particles.x[c];
-    const double area2 = std::abs(2.0 * signedArea(xa, xb, xc));
-    if (!(area2 > 0)) continue;
+    const double area2 = 2.0 * signedArea(xa, xb, xc);
+    if (!(std::abs(area2) > 0)) continue;
     // Circumcentre and its barycentric weights (w_k = sin 2 theta_k / sum: all >= 0 for a non-obtuse triangle).
     const double la = (xb - xc).squaredNorm(), lb = (xc - xa).squaredNorm(), lc = (xa - xb).squaredNorm();
     std::array<double, 3> w = {la * (lb + lc - la), lb * (lc + la - lb), lc * (la + lb - lc)};
@@ -308,76 +304,31 @@ std::pair<int, int> addNodes(Particles& particles, const FluidMesh& mesh, const 
     const double he = (particles.h[a] + particles.h[b] + particles.h[c]) / 3.0;
     const double minDistance = settings.addDistanceFactor * he;
     if (nearestDistance(particles, ws.grid, addedAt, x, minDistance) < minDistance) continue;
-    int fluidVertex = -1, fluidCount = 0;
+    int fluidVertex = -1;
     for (int k : tri)
-      if (!particles.isWall(k)) {
-        fluidVertex = k;
-        ++fluidCount;
-      }
-    // Nodal masses: each fluid vertex k hands the new node the mass of A_T / (3 n_f) of its nodal (fluid) area —
-    // what a split of T into three at an interior point takes from it on a uniform density (the new node's
-    // nodal area is then A_T / 3).
-    double newMass = 0;
-    if (withMass)
-      for (int k : tri) {
-        if (particles.isWall(k) || !(ws.fluidArea[k] > 0)) continue;
-        const double given = particles.mass[k] * std::min(1.0, 0.5 * area2 / (3.0 * fluidCount) / ws.fluidArea[k]);
-        particles.mass[k] -= given;
-        newMass += given;
-      }
+      if (!particles.isWall(k)) fluidVertex = k;
     particles.add(x, w[0] * particles.v[a] + w[1] * particles.v[b] + w[2] * particles.v[c],
                   w[0] * particles.p[a] + w[1] * particles.p[b] + w[2] * particles.p[c], NodeKind::Fluid, -1,
-                  particles.bodyId[fluidVertex], he, nextTag++, newMass);
+                  particles.bodyId[fluidVertex], he, nextTag++);
     addedAt.push_back(x);
     ++added;
   }
   int onSurface = 0;
-  // Nodal masses: the kept triangle of each boundary edge (directed as in the triangle): its area / fluid vertices.
-  std::unordered_map<std::uint64_t, double> edgeShare;
-  const auto edgeKey = [](int a, int b) {
-    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
-  };
-  if (withMass) {
-    for (const auto& edge : mesh.boundaryEdges)
-      if (!particles.isWall(edge[0]) && !particles.isWall(edge[1])) edgeShare.emplace(edgeKey(edge[0], edge[1]), 0.0);
-    for (const auto& t : mesh.triangles) {
-      int fluid = 0;
-      for (int k : t) fluid += particles.isWall(k) ? 0 : 1;
-      const double share = std::abs(signedArea(particles.x[t[0]], particles.x[t[1]], particles.x[t[2]])) / fluid;
-      for (int k = 0; k < 3; ++k) {
-        const auto it = edgeShare.find(edgeKey(t[k], t[(k + 1) % 3]));
-        if (it != edgeShare.end()) it->second = share;
-      }
-    }
-  }
   for (const auto& edge : mesh.boundaryEdges) {
     const int a = edge[0], b = edge[1];
     if (particles.isWall(a) || particles.isWall(b)) continue;
     const double he = 0.5 * (particles.h[a] + particles.h[b]);
     if ((particles.x[b] - particles.x[a]).norm() <= settings.addEdgeFactor * he) continue;
     const Vec2 x = 0.5 * (particles.x[a] + particles.x[b]);
-    // Nodal masses: splitting the edge's triangle T (n_f fluid vertices) at the midpoint takes A_T / (2 n_f) from
-    // the nodal area of each end and gives the new node A_T / n_f: the ends hand over that share of their mass.
-    double newMass = 0;
-    if (withMass) {
-      const double share = edgeShare[edgeKey(a, b)];
-      for (int k : {a, b}) {
-        if (!(ws.fluidArea[k] > 0)) continue;
-        const double given = particles.mass[k] * std::min(1.0, 0.5 * share / ws.fluidArea[k]);
-        particles.mass[k] -= given;
-        newMass += given;
-      }
-    }
     particles.add(x, 0.5 * (particles.v[a] + particles.v[b]), 0.5 * (particles.p[a] + particles.p[b]),
-                  NodeKind::Fluid, -1, particles.bodyId[a], he, nextTag++, newMass);
+                  NodeKind::Fluid, -1, particles.bodyId[a], he, nextTag++);
     ++onSurface;
   }
   return {added, onSurface};
 }
 
 /// Flag fluid particles outside the domain box or with non-finite positions; returns their number.
-int flagOutside(const Particles& particles, const RemeshSettings& settings, std::vector<bool>& remove,
-                double& massDropped) {
+int flagOutside(const Particles& particles, const RemeshSettings& settings, std::vector<bool>& remove) {
   int dropped = 0;
   for (std::size_t i = 0; i < particles.size(); ++i) {
     if (particles.isWall(i)) continue;
@@ -387,7 +338,6 @@ int flagOutside(const Particles& particles, const RemeshSettings& settings, std:
     if (!inside) {
       remove[i] = true;
       ++dropped;
-      if (particles.hasMass()) massDropped += particles.mass[i];
     }
   }
   return dropped;
@@ -399,11 +349,10 @@ int flagOutside(const Particles& particles, const RemeshSettings& settings, std:
 /// wall, (nodal area on the previous mesh) x (v - v_wall), is handed to the wall particle (split between a
 /// segment's two ends by the position of the closest point) in `absorbed`, so that it reaches the wall as an impulse
 /// instead of vanishing (a node that was in no triangle has no nodal area and carries nothing). Returns the number
-/// removed. With nodal masses (`mass` non-null: particles.mass) a removed node's mass (of a close pair, or
-/// at a wall) is shared by the fluid nodes that stay within 1.5 h of it (so the sum is kept).
+/// removed.
 int flagTooClose(const Particles& particles, const std::vector<bool>& surface, const RemeshSettings& settings,
                  PointGrid& grid, std::vector<bool>& remove, const std::vector<double>& nodeArea,
-                 std::vector<WallAbsorption>& absorbed, std::vector<double>* mass) {
+                 std::vector<WallAbsorption>& absorbed) {
   const std::size_t n = particles.size();
   double hMax = 0;
   for (double hi : particles.h) hMax = std::max(hMax, hi);
@@ -418,36 +367,6 @@ int flagTooClose(const Particles& particles, const std::vector<bool>& surface, c
       absorbed.push_back({static_cast<int>(wall), particles.bodyId[node],
                           share * area * (particles.v[node] - particles.vStep[wall])});
   };
-  // A removed node's mass is shared equally by the fluid nodes that stay within 1.5 h of it (else the nearest one
-  // anywhere): its area goes to its ring when the mesh is rebuilt without it, so no single node piles up mass.
-  std::vector<std::size_t> receivers;
-  const auto handOverNearest = [&](std::size_t node) {
-    if (!mass || (*mass)[node] == 0) return;
-    const Vec2& x = particles.x[node];
-    const double limit = 1.5 * particles.h[node];
-    const Vec2 box(limit, limit);
-    receivers.clear();
-    grid.visitBox(x - box, x + box, [&](int j) {
-      const auto uj = static_cast<std::size_t>(j);
-      if (uj == node || particles.isWall(uj) || remove[uj]) return;
-      if ((particles.x[uj] - x).norm() < limit) receivers.push_back(uj);
-    });
-    if (receivers.empty()) {
-      double bestDistance = std::numeric_limits<double>::infinity();
-      for (std::size_t j = 0; j < n; ++j) {
-        if (j == node || particles.isWall(j) || remove[j] || !isFinite(particles.x[j])) continue;
-        const double d = (particles.x[j] - x).norm();
-        if (d < bestDistance) {
-          bestDistance = d;
-          receivers.assign(1, j);
-        }
-      }
-    }
-    if (receivers.empty()) return;
-    const double share = (*mass)[node] / static_cast<double>(receivers.size());
-    for (std::size_t j : receivers) (*mass)[j] += share;
-    (*mass)[node] = 0;
-  };
   const Vec2 pad(reach, reach);
   for (std::size_t i = 0; i < n; ++i) {
     if (particles.isWall(i) || remove[i]) continue;
@@ -461,7 +380,6 @@ int flagTooClose(const Particles& particles, const std::vector<bool>& surface, c
           remove[i] = true;
           ++removed;
           absorb(i, uj, 1.0);
-          handOverNearest(i);
         }
         return;
       }
@@ -471,7 +389,6 @@ int flagTooClose(const Particles& particles, const std::vector<bool>& surface, c
       if (surface[i] != surface[uj]) victim = surface[i] ? uj : i;
       remove[victim] = true;
       ++removed;
-      handOverNearest(victim);
     });
   }
   for (std::size_t j = 0; j + 1 < n; ++j) {
@@ -489,7 +406,6 @@ int flagTooClose(const Particles& particles, const std::vector<bool>& surface, c
         const double s = std::clamp((particles.x[uk] - a).dot(ab) / std::max(ab.squaredNorm(), 1e-300), 0.0, 1.0);
         absorb(uk, j, 1.0 - s);
         absorb(uk, j + 1, s);
-        handOverNearest(uk);
       }
     });
   }
@@ -671,19 +587,6 @@ double circumradius(const Vec2& a, const Vec2& b, const Vec2& c) {
   return ab * bc * ca / (4.0 * area);
 }
 
-std::vector<double> nodalFluidAreas(const Particles& particles, const FluidMesh& mesh) {
-  std::vector<double> area(particles.size(), 0.0);
-  for (const auto& t : mesh.triangles) {
-    int fluid = 0;
-    for (int k : t) fluid += particles.isWall(k) ? 0 : 1;
-    if (fluid == 0) continue;
-    const double share = signedArea(particles.x[t[0]], particles.x[t[1]], particles.x[t[2]]) / fluid;
-    for (int k : t)
-      if (!particles.isWall(k)) area[k] += share;
-  }
-  return area;
-}
-
 double meshArea(const Particles& particles, const FluidMesh& mesh) {
   double area = 0;
   for (const auto& t : mesh.triangles) area += signedArea(particles.x[t[0]], particles.x[t[1]], particles.x[t[2]]);
@@ -715,12 +618,10 @@ RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& 
     for (std::size_t i = 0; i < mesh.freeSurface.size(); ++i) ws.surface[i] = exposed(mesh, i);
   std::fill(ws.surface.end() - added.second, ws.surface.end(), true);  // midpoints of surface edges
   ws.remove.assign(n, false);
-  stats.droppedOutside = flagOutside(particles, settings, ws.remove, stats.massDropped);
+  stats.droppedOutside = flagOutside(particles, settings, ws.remove);
   for (std::size_t i = 0; i < std::min(n, ws.nodeArea.size()); ++i)
     if (ws.remove[i]) stats.areaDropped += ws.nodeArea[i];
-  if (settings.addRemoveNodes)
-    stats.removed = flagTooClose(particles, ws.surface, settings, ws.grid, ws.remove, ws.nodeArea, stats.absorbed,
-                                 particles.hasMass() ? &particles.mass : nullptr);
+  if (settings.addRemoveNodes) stats.removed = flagTooClose(particles, ws.surface, settings, ws.grid, ws.remove, ws.nodeArea, stats.absorbed);
   if (stats.removed + stats.droppedOutside > 0) {
     if (!stats.absorbed.empty()) {
       std::vector<int> newIndex(n, -1);

@@ -66,7 +66,6 @@ struct RemeshStats {
   double areaUncorrected = 0;       ///< mesh area after remeshing, before the conserveArea correction, m^2
   double areaCorrection = 0;        ///< area change applied by the conserveArea correction (0 when off), m^2
   double areaDropped = 0;           ///< nodal area (previous mesh) of the particles dropped outside the domain, m^2
-  double massDropped = 0;           ///< nodal mass (Particles::mass, when in use) of the particles dropped, kg/m
   std::vector<WallAbsorption> absorbed;  ///< momentum of the fluid nodes removed at walls, for the wall reactions
 };
 
@@ -83,11 +82,6 @@ double circumradius(const Vec2& a, const Vec2& b, const Vec2& c);
 
 /// Signed area of the triangle (a, b, c): A = ((b - a) x (c - a)) / 2, positive when counter-clockwise.
 double signedArea(const Vec2& a, const Vec2& b, const Vec2& c);
-
-/// Nodal fluid areas: per particle, the sum over its kept triangles of A_e / (number of fluid vertices of e); 0 for
-/// wall particles and nodes in no triangle. Their sum is meshArea (no kept triangle has three wall vertices). The
-/// area the nodal masses (Particles::mass) are compared with.
-std::vector<double> nodalFluidAreas(const Particles& particles, const FluidMesh& mesh);
 
 /// Total area of the kept triangles, sum of A_e (the fluid area, m^2 per metre of depth).
 double meshArea(const Particles& particles, const FluidMesh& mesh);

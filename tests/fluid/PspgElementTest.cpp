@@ -6,7 +6,6 @@
 #include <cmath>
 
 #include "GridMesh.hpp"
-#include "fluid_pfem/FluidSimulation.hpp"
 #include "fluid_pfem/PspgSolver.hpp"
 #include "fluid_pfem/Remesher.hpp"
 #include "fluid_pfem/Shapes.hpp"
@@ -303,70 +302,6 @@ TEST(PspgArea, EllipticalDropKeepsItsAreaAndFollowsTheClosedForm) {
 // area gained since the solver's first step. A disc at rest (area A_ref at the first step) is blown up by 2 % in
 // area, as a remeshing gain would; one step with r = 0.5 must bring it to A_ref + 0.5 (A - A_ref) (to 1e-4 of the
 // gain: the source uses the midpoint area), with no net momentum (a free body contracts about its centre of mass).
-// The nodal mass correction (fluid.nodal_mass_correction r, off by default): particles carry masses m_a, and the
-// continuity row of each fluid node asks for the area rate q_a = -r (A_a - m_a / rho) / dt. A disc at rest whose
-// masses are rho A_a (A_a the nodal fluid areas) gets no source and stays at rest; when one interior node c carries
-// the mass of 0.8 A_c (an excess of 0.2 A_c, as if remeshing had made it there), its source is the closed form
-// -r 0.2 A_c / dt, every other one is 0, and one step removes r 0.2 A_c from the total area (to the Picard
-// tolerance: the weak surface pressure makes the sum of the continuity rows exact), part of it at c itself.
-TEST(PspgArea, NodalMassCorrectionReturnsANodalExcessAtRateR) {
-  FluidGeometry geometry;
-  FluidBody disc;
-  disc.shape = ShapeKind::Circle;
-  disc.radius = 0.05;
-  disc.h = 0.01;
-  disc.density = 1000;
-  disc.viscosity = 1e-3;
-  geometry.bodies.push_back(disc);
-  Particles particles;
-  buildParticles(geometry, particles);
-  FluidMesh mesh;
-  RemeshSettings remeshSettings;
-  remeshSettings.addRemoveNodes = false;
-  remesh(particles, mesh, remeshSettings);
-  const std::vector<FluidProperties> bodies = {{1000, 1e-3}};
-  const std::vector<double> nodal = nodalFluidAreas(particles, mesh);
-  double sum = 0;
-  for (double a : nodal) sum += a;
-  EXPECT_NEAR(sum, meshArea(particles, mesh), 1e-15);  // the shares add up to the mesh area
-  particles.mass.resize(particles.size());
-  for (std::size_t a = 0; a < particles.size(); ++a) particles.mass[a] = 1000 * nodal[a];
-  const double r = 0.5, dt = 1e-3;
-  const PspgSettings settings = areaSettings(SurfacePressureMode::Weak);
-  {  // At rest with A_a = m_a / rho: no source, no flow.
-    const std::vector<double> rates = nodalAreaRates(particles, mesh, bodies, r, dt);
-    for (double q : rates) EXPECT_EQ(q, 0.0);
-    Particles still = particles;
-    PspgSolver solver;
-    solver.setNodalAreaRates(rates);
-    ASSERT_EQ(solver.step(still, mesh, bodies, settings, dt).status, SolveStatus::Converged);
-    double speed = 0;
-    for (const Vec2& v : still.v) speed = std::max(speed, v.norm());
-    EXPECT_LT(speed, 1e-12);
-  }
-  // An interior node near the centre carries 0.2 A_c too little mass.
-  std::size_t c = 0;
-  for (std::size_t a = 1; a < particles.size(); ++a)
-    if (particles.x[a].norm() < particles.x[c].norm()) c = a;
-  ASSERT_FALSE(mesh.freeSurface[c]);
-  const double excess = 0.2 * nodal[c];
-  particles.mass[c] -= 1000 * excess;
-  const std::vector<double> rates = nodalAreaRates(particles, mesh, bodies, r, dt);
-  for (std::size_t a = 0; a < particles.size(); ++a)
-    EXPECT_NEAR(rates[a], a == c ? -r * excess / dt : 0.0, 1e-12 * excess / dt);
-  PspgSolver solver;
-  solver.setNodalAreaRates(rates);
-  const double before = meshArea(particles, mesh);
-  ASSERT_EQ(solver.step(particles, mesh, bodies, settings, dt).status, SolveStatus::Converged);
-  EXPECT_NEAR(meshArea(particles, mesh) - before, -r * excess, 1e-6 * r * excess);
-  const double change = nodalFluidAreas(particles, mesh)[c] - nodal[c];
-  // c's own nodal area shrinks, by less than the total (measured: 0.34 of it; the PSPG terms of its row spread the
-  // rest over its ring).
-  EXPECT_LT(change, 0.0);
-  EXPECT_GT(change, -r * excess);
-  RecordProperty("own_share", std::to_string(change / (-r * excess)));
-}
-
 TEST(PspgArea, VolumeCorrectionReturnsTheRequestedFractionOfTheGain) {
   FluidGeometry geometry;
   FluidBody disc;
