@@ -58,10 +58,14 @@ void readSolver(const JsonView& fluid, FluidScene& s) {
                                  : preconditioner == "lumped_schur" ? SplitPreconditioner::LumpedSchur
                                                                     : SplitPreconditioner::SurfaceSchur;
   if (auto picard = fluid.optionalObject("picard")) {
-    picard->allowOnly({"tolerance", "max_iterations", "configuration"});
+    picard->allowOnly({"tolerance", "max_iterations", "configuration", "criterion"});
     s.solver.midpointGeometry = picard->choice("configuration", "end_of_step", {"end_of_step", "midpoint"}) == "midpoint";
     s.solver.picardTolerance = picard->number("tolerance", s.solver.picardTolerance, Range::open(0, 1));
     s.solver.picardMaxIterations = picard->integer("max_iterations", s.solver.picardMaxIterations, Range{1, 1000});
+    s.solver.picardCriterion = picard->choice("criterion", "error_estimate", {"error_estimate", "correction"}) ==
+                                       "error_estimate"
+                                   ? PicardCriterion::ErrorEstimate
+                                   : PicardCriterion::Correction;
   }
   if (auto surface = fluid.optionalObject("free_surface")) {
     surface->allowOnly({"pressure", "penalty"});

@@ -610,9 +610,19 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
       p[a] = d.pressure >= 0 ? u(d.pressure) : settings.surfacePressure;
     }
     const double correction = std::sqrt(change2) / (std::sqrt(norm2) + positionFloor);
-    previousRatio = k == 1 ? 0.0 : correction / result.correction;
+    const double ratio = k == 1 ? 0.0 : correction / result.correction;
+    // Contraction rate: the larger of the last two correction ratios (one ratio from iteration 2 on).
+    const double rate = std::max(ratio, k >= 3 ? previousRatio : 0.0);
+    previousRatio = ratio;
     result.correction = correction;
-    converged = result.correction <= settings.picardTolerance;
+    if (settings.picardCriterion == PicardCriterion::ErrorEstimate && k >= 2 && rate < 1) {
+      // A contraction of rate q leaves u_k within q / (1 - q) |u_k - u_{k-1}| of the fixed point.
+      result.errorEstimate = rate / (1 - rate) * correction;
+      converged = result.errorEstimate <= settings.picardTolerance;
+    } else {
+      result.errorEstimate = correction;
+      converged = correction <= settings.picardTolerance;
+    }
   }
   if (!converged) {
     result.status = SolveStatus::NotConverged;

@@ -42,6 +42,12 @@ enum class SplitPreconditioner {
 };
 
 /// How p = p_ext is imposed at free-surface nodes (docs/fluid.md "Mass").
+/// When Picard stops (docs/fluid.md "Picard iteration").
+enum class PicardCriterion {
+  ErrorEstimate,  ///< the estimated distance to the fixed point, q/(1-q) |dv_k| (q: the measured contraction rate)
+  Correction,     ///< the last correction |dv_k| itself
+};
+
 enum class SurfacePressureMode {
   Strong,  ///< p = p_ext at every free-surface node, which has no pressure unknown and no continuity row
   Weak,    ///< every meshed node keeps a pressure unknown and its continuity row; traction-free surface
@@ -53,6 +59,7 @@ struct PspgSettings {
   SplitPreconditioner splitPreconditioner = SplitPreconditioner::SurfaceSchur;
   double picardTolerance = 1e-6;  ///< converged when |dv| <= tol (|v| + N^(1/2) h_mean / dt)
   int picardMaxIterations = 25;
+  PicardCriterion picardCriterion = PicardCriterion::ErrorEstimate;
   bool freeSlip = false;          ///< walls constrain the normal velocity only
   Vec2 gravity{0, -9.81};         ///< m/s^2
   double surfacePressure = 0;     ///< p_ext on the free surface, Pa
@@ -85,6 +92,7 @@ struct PspgStepResult {
   int factorizations = 0;           ///< numeric factorizations (LU of (v, p), or of the split's pressure Laplacian)
   int linearIterations = 0;         ///< fractional step: BiCGSTAB iterations summed over the Picard iterations
   double correction = 0;            ///< last relative velocity correction |dv| / (|v| + floor)
+  double errorEstimate = 0;         ///< what the stopping test compared with the tolerance (PicardCriterion)
   std::vector<Vec2> wallReactions;  ///< per particle: force ON the wall BY the fluid (N/m), zero for fluid nodes
   /// dt sum_e A_e 2 mu eps(v_{n+1}):eps(v_{n+1}) on the last assembled geometry, J/m (free-slip wall nodes with
   /// their solved tangential velocity): the viscous dissipation of the step (docs/fluid.md "Energy").

@@ -165,3 +165,48 @@ TEST(PspgSolver, PicardIterationLimitIsReported) {
   EXPECT_EQ(ok.status, SolveStatus::Converged) << ok.message;
   EXPECT_GT(ok.iterations, 1);
 }
+
+TEST(PspgSolver, ErrorEstimateCriterionStopsWithinTheToleranceOfTheFixedPointInFewerIterations) {
+  // A swirling block on a floor: the Picard map on the moving geometry contracts at a rate q of about 1e-2, so the
+  // last correction overstates the distance to the fixed point by about 1/q. The error-estimate rule stops as soon
+  // as q/(1-q) |dv_k| <= tol; its answer must still lie within tol of the fixed point (converged to 1e-14), in the
+  // solver's own norm |dv| / (|v| + sqrt(N) h / dt).
+  Particles particles;
+  FluidMesh mesh;
+  const double h = 0.1, dt = 1e-2;
+  test::makeGrid(6, 5, h, {true, false, false, false}, particles, mesh);
+  const Vec2 centre(0.3, 0.3);
+  for (std::size_t a = 0; a < particles.size(); ++a)
+    if (!particles.isWall(a)) {
+      const Vec2 r = particles.x[a] - centre;
+      particles.v[a] = 6.0 * Vec2(-r.y(), r.x()) + Vec2(0.5, -1.0);
+    }
+  const std::vector<FluidProperties> water{{1000, 1e-3}};
+  auto run = [&](PicardCriterion criterion, double tolerance, Particles& out) {
+    out = particles;
+    PspgSettings settings;
+    settings.picardCriterion = criterion;
+    settings.picardTolerance = tolerance;
+    PspgSolver solver;
+    const PspgStepResult r = solver.step(out, mesh, water, settings, dt);
+    EXPECT_EQ(r.status, SolveStatus::Converged) << r.message;
+    return r.iterations;
+  };
+  Particles reference;
+  run(PicardCriterion::Correction, 1e-14, reference);
+  double norm2 = 0;
+  for (const Vec2& v : reference.v) norm2 += v.squaredNorm();
+  const double scale = std::sqrt(norm2) + std::sqrt(static_cast<double>(particles.size())) * h / dt;
+  int fewer = 0;
+  for (double tolerance : {1e-3, 1e-4, 1e-6, 1e-8}) {
+    Particles estimate, correction;
+    const int iterationsEstimate = run(PicardCriterion::ErrorEstimate, tolerance, estimate);
+    const int iterationsCorrection = run(PicardCriterion::Correction, tolerance, correction);
+    double error2 = 0;
+    for (std::size_t a = 0; a < particles.size(); ++a) error2 += (estimate.v[a] - reference.v[a]).squaredNorm();
+    EXPECT_LE(std::sqrt(error2) / scale, tolerance) << "tolerance " << tolerance;
+    EXPECT_LE(iterationsEstimate, iterationsCorrection) << "tolerance " << tolerance;
+    if (iterationsEstimate < iterationsCorrection) ++fewer;
+  }
+  EXPECT_GE(fewer, 2);
+}
