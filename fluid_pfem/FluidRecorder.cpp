@@ -129,6 +129,7 @@ void FluidRecorder::recordStep(const FluidSimulation& sim, const StepReport& rep
   }
   ++m_steps;
   m_iterationsSum += report.iterations;
+  m_linearIterationsSum += report.linearIterations;
   m_iterationsMax = std::max(m_iterationsMax, report.iterations);
   accumulateTimings(report);
 }
@@ -172,6 +173,7 @@ Json FluidRecorder::metrics() const {
   m["kinetic_energy_initial"] = m_initial.kineticEnergy;
   m["kinetic_energy_final"] = m_last.kineticEnergy;
   m["picard_iterations_mean"] = m_steps ? static_cast<double>(m_iterationsSum) / m_steps : 0.0;
+  m["krylov_iterations_mean"] = m_steps ? static_cast<double>(m_linearIterationsSum) / m_steps : 0.0;
   m["picard_iterations_max"] = m_iterationsMax;
   m["rejected_steps"] = m_rejected;
   // Energy (docs/fluid.md "Energy"): scale = K(0) + the range of the potential over the run.

@@ -57,6 +57,8 @@ void readSolver(const JsonView& fluid, FluidScene& s) {
   s.solver.splitPreconditioner = preconditioner == "compact"        ? SplitPreconditioner::Compact
                                  : preconditioner == "lumped_schur" ? SplitPreconditioner::LumpedSchur
                                                                     : SplitPreconditioner::SurfaceSchur;
+  s.solver.krylov = fluid.choice("krylov", "gmres", {"gmres", "bicgstab"}) == "gmres" ? PressureSplit::Krylov::Gmres
+                                                                                     : PressureSplit::Krylov::Bicgstab;
   if (auto picard = fluid.optionalObject("picard")) {
     picard->allowOnly({"tolerance", "max_iterations", "configuration", "criterion"});
     s.solver.midpointGeometry = picard->choice("configuration", "end_of_step", {"end_of_step", "midpoint"}) == "midpoint";
@@ -218,7 +220,7 @@ FluidScene readFluidScene(const Json& scene) {
   s.name = root.string("name");
   s.time = readTime(root.object("time"));
   const JsonView fluid = root.object("fluid");
-  fluid.allowOnly({"solver", "scheme", "split_preconditioner", "bodies", "walls", "gravity", "surface_pressure", "wall_slip", "picard", "alpha",
+  fluid.allowOnly({"solver", "scheme", "split_preconditioner", "krylov", "bodies", "walls", "gravity", "surface_pressure", "wall_slip", "picard", "alpha",
                    "free_surface", "volume_correction", "remesh", "probes", "target", "steady", "front"});
   s.geometry = readFluidGeometry(fluid);
   readWallFlags(fluid, s);

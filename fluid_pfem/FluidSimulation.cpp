@@ -31,6 +31,7 @@ StepReport FluidSimulation::attemptStep(double dt) {
   report.status = result.status;
   report.message = result.message;
   report.iterations = result.iterations;
+  report.linearIterations = result.linearIterations;
   report.solverTimings = result.timings;
   if (result.status != SolveStatus::Converged) {
     m_state = start;

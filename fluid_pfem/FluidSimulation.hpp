@@ -19,6 +19,7 @@ struct StepReport {
   std::string message;
   double dt = 0;
   int iterations = 0;
+  int linearIterations = 0;  ///< fractional step: Krylov iterations (K products) over the step's Picard iterations
   PspgTimings solverTimings;
   RemeshStats remeshStats;
   double areaChangeRemesh = 0;  ///< fluid area after remeshing minus before (same positions x_n), m^2

@@ -245,11 +245,90 @@ void PressureSplit::applyInto(const Eigen::VectorXd& r, Eigen::VectorXd& y) cons
 }
 
 int PressureSplit::solve(const SparseMatrix& K, const Eigen::VectorXd& b, const Eigen::VectorXd& predictorDiagonal,
-                         Eigen::VectorXd& u, double tolerance, int maxIterations, double continuityScale) {
+                         Eigen::VectorXd& u, double tolerance, int maxIterations, double continuityScale,
+                         Krylov krylov) {
   splitBlocks(K, predictorDiagonal);
   const Eigen::Index n = b.size();
   m_weight.setOnes(n);
   for (std::size_t i = 0; i < m_pressure.size(); ++i) m_weight(m_pressure[i]) = continuityScale;
+  return krylov == Krylov::Gmres ? gmres(K, b, u, tolerance, maxIterations)
+                                 : bicgstab(K, b, u, tolerance, maxIterations);
+}
+
+int PressureSplit::gmres(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen::VectorXd& u, double tolerance,
+                         int maxIterations) {
+  // GMRES (Saad & Schultz 1986) on the row-weighted system W K u = W b, right-preconditioned by the split B:
+  // minimizes |W (b - K u)| over u0 + B W^-1 span{r, (W K B W^-1) r, ...}, one K product and one split per
+  // iteration; Givens rotations keep the least-squares residual; restarted every kRestart iterations from the true
+  // residual, and it stops only when the true residual meets the tolerance.
+  constexpr int kRestart = 40;
+  const Eigen::Index n = b.size();
+  const Eigen::VectorXd inverseWeight = m_weight.cwiseInverse();
+  const double bNorm = m_weight.cwiseProduct(b).norm();
+  if (bNorm == 0) {
+    u.setZero();
+    return 0;
+  }
+  const double target = tolerance * bNorm;
+  Eigen::VectorXd work(n), y(n), w(n);
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(kRestart + 1, kRestart);
+  Eigen::VectorXd g(kRestart + 1), cs(kRestart), sn(kRestart);
+  m_basis.resize(n, kRestart + 1);
+  int iterations = 0;
+  while (true) {
+    work.noalias() = K * u;
+    Eigen::VectorXd r = m_weight.cwiseProduct(b - work);
+    const double beta = r.norm();
+    if (!std::isfinite(beta)) return -1;
+    if (beta <= target) return iterations;
+    if (iterations >= maxIterations) return -1;
+    m_basis.col(0) = r / beta;
+    g.setZero();
+    g(0) = beta;
+    int j = 0;
+    for (; j < kRestart && iterations < maxIterations; ++j) {
+      ++iterations;
+      work = inverseWeight.cwiseProduct(m_basis.col(j));
+      applyInto(work, y);
+      w.noalias() = K * y;
+      w.array() *= m_weight.array();
+      for (int i = 0; i <= j; ++i) {  // modified Gram-Schmidt
+        H(i, j) = w.dot(m_basis.col(i));
+        w -= H(i, j) * m_basis.col(i);
+      }
+      H(j + 1, j) = w.norm();
+      for (int i = 0; i < j; ++i) {  // the earlier rotations on the new column
+        const double hi = H(i, j);
+        H(i, j) = cs(i) * hi + sn(i) * H(i + 1, j);
+        H(i + 1, j) = -sn(i) * hi + cs(i) * H(i + 1, j);
+      }
+      const double radius = std::hypot(H(j, j), H(j + 1, j));
+      if (!(radius > 0) || !std::isfinite(radius)) return -1;
+      cs(j) = H(j, j) / radius;
+      sn(j) = H(j + 1, j) / radius;
+      const double subdiagonal = H(j + 1, j);
+      H(j, j) = radius;
+      H(j + 1, j) = 0;
+      g(j + 1) = -sn(j) * g(j);
+      g(j) *= cs(j);
+      if (std::abs(g(j + 1)) <= target || subdiagonal == 0) {
+        ++j;
+        break;
+      }
+      m_basis.col(j + 1) = w / subdiagonal;
+    }
+    // u += B W^-1 V_j z with H_j z = g_j (upper triangular).
+    const Eigen::VectorXd z = H.topLeftCorner(j, j).triangularView<Eigen::Upper>().solve(g.head(j));
+    work.noalias() = m_basis.leftCols(j) * z;
+    work = inverseWeight.cwiseProduct(work);
+    applyInto(work, y);
+    u += y;
+  }
+}
+
+int PressureSplit::bicgstab(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen::VectorXd& u, double tolerance,
+                            int maxIterations) {
+  const Eigen::Index n = b.size();
   const Eigen::VectorXd inverseWeight = m_weight.cwiseInverse();
   // BiCGSTAB (van der Vorst 1992), right-preconditioned by the split, on the row-weighted system W K u = W b.
   Eigen::VectorXd r = m_weight.cwiseProduct(b);
@@ -282,7 +361,7 @@ int PressureSplit::solve(const SparseMatrix& K, const Eigen::VectorXd& b, const 
     s = r - alpha * v;
     if (s.squaredNorm() <= target2) {
       u += alpha * y;
-      return it;
+      return 2 * it - 1;  // K products: one in this half-iteration
     }
     work = inverseWeight.cwiseProduct(s);
     applyInto(work, z);
@@ -294,7 +373,7 @@ int PressureSplit::solve(const SparseMatrix& K, const Eigen::VectorXd& b, const 
     r = s - omega * t;
     const double r2 = r.squaredNorm();
     if (!std::isfinite(r2)) return -1;
-    if (r2 <= target2) return it;
+    if (r2 <= target2) return 2 * it;
     if (omega == 0) return -1;
   }
   return -1;

@@ -497,11 +497,13 @@ bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh,
   // so that exact discrete solutions (free fall, hydrostatics) stay exact to ~1e-12 as with the LU.
   const double tolerance = std::max(1e-6 * settings.picardTolerance, 1e-14);
   const int its =
-      m_split.solve(m_matrix, m_rhs, m_predictorDiagonal, u, tolerance, kSplitMaxIterations, m_continuityScale);
+      m_split.solve(m_matrix, m_rhs, m_predictorDiagonal, u, tolerance, kSplitMaxIterations, m_continuityScale,
+                    settings.krylov);
   result.timings.solve += secondsSince(start);
   if (its < 0) {
     result.status = SolveStatus::LinearSolveFailed;
-    result.message = "the fractional-step BiCGSTAB did not converge in " + std::to_string(kSplitMaxIterations) +
+    result.message = std::string("the fractional-step ") +
+                     (settings.krylov == PressureSplit::Krylov::Gmres ? "GMRES" : "BiCGSTAB") + " did not converge in " + std::to_string(kSplitMaxIterations) +
                      " iterations (Picard iteration " + std::to_string(iteration) + ")";
     return false;
   }

@@ -57,6 +57,8 @@ enum class SurfacePressureMode {
 struct PspgSettings {
   FluidScheme scheme = FluidScheme::Monolithic;
   SplitPreconditioner splitPreconditioner = SplitPreconditioner::SurfaceSchur;
+  /// The fractional step's Krylov accelerator (docs/fluid.md "Fractional step").
+  PressureSplit::Krylov krylov = PressureSplit::Krylov::Gmres;
   double picardTolerance = 1e-6;  ///< converged when |dv| <= tol (|v| + N^(1/2) h_mean / dt)
   int picardMaxIterations = 25;
   PicardCriterion picardCriterion = PicardCriterion::ErrorEstimate;
@@ -90,7 +92,7 @@ struct PspgStepResult {
   SolveStatus status = SolveStatus::Converged;
   int iterations = 0;
   int factorizations = 0;           ///< numeric factorizations (LU of (v, p), or of the split's pressure Laplacian)
-  int linearIterations = 0;         ///< fractional step: BiCGSTAB iterations summed over the Picard iterations
+  int linearIterations = 0;         ///< fractional step: Krylov iterations (K products) over the Picard iterations
   double correction = 0;            ///< last relative velocity correction |dv| / (|v| + floor)
   double errorEstimate = 0;         ///< what the stopping test compared with the tolerance (PicardCriterion)
   std::vector<Vec2> wallReactions;  ///< per particle: force ON the wall BY the fluid (N/m), zero for fluid nodes
