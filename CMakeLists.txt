@@ -15,6 +15,18 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(PFSI_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PFSI_BUILD_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+# Tuned for the CPU that builds (AVX2/FMA where present): 18 % less CPU per fluid step on the dam break
+# (docs/performance.md "Fluid solver"). The binaries then run only on CPUs with the builder's instruction set:
+# configure with -DPFSI_NATIVE=OFF to build portable ones. The CGAL translation unit keeps exact floating-point
+# semantics either way (fluid_pfem/CMakeLists.txt: -ffp-contract=off).
+option(PFSI_NATIVE "Compile for the building machine's CPU (-march=native)" ON)
+if(PFSI_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native PFSI_HAS_MARCH_NATIVE)
+  if(PFSI_HAS_MARCH_NATIVE)
+    add_compile_options(-march=native)
+  endif()
+endif()
 
 # Warnings on for our own targets only (not for third-party headers).
 add_library(pfsi_warnings INTERFACE)

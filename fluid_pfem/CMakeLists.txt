@@ -6,6 +6,9 @@ find_package(CGAL REQUIRED)
 add_library(pfsi_fluid_cgal OBJECT Remesher.cpp)
 target_include_directories(pfsi_fluid_cgal PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(pfsi_fluid_cgal PRIVATE CGAL::CGAL Eigen3::Eigen pfsi_warnings)
+# No fused multiply-add contraction where CGAL's filtered predicates are evaluated: a contracted a*b - c*d is not
+# the expression the interval filter bounds (GCC contracts by default once -march=native enables FMA).
+target_compile_options(pfsi_fluid_cgal PRIVATE -ffp-contract=off)
 
 add_library(pfsi_fluid STATIC
   $<TARGET_OBJECTS:pfsi_fluid_cgal>

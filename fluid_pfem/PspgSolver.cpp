@@ -14,8 +14,13 @@ namespace {
 
 /// Refactorize when a Picard correction was more than this fraction of the previous one.
 constexpr double kRefactorRatio = 0.25;
-/// Fractional step: BiCGSTAB iterations allowed per Picard iteration.
+/// Fractional step: Krylov iterations (K products) allowed per Picard iteration.
 constexpr int kSplitMaxIterations = 300;
+/// Fractional step: the linear residual |W(b - K u)| / |W b| each Picard iteration is solved to, as a fraction of
+/// picard.tolerance: the velocity error the linear solve leaves is then about 1 % of what Picard accepts
+/// (docs/fluid.md "Fractional step"; 1e-6 until 2026-12-17: the same solutions to 7-8 digits, 43 % fewer K products
+/// on the dam break).
+constexpr double kLinearToleranceFactor = 1e-2;
 
 /// The solver's timers are CPU time of the calling thread: on the shared machine wall time mostly measures the load.
 using Clock = ThreadCpuClock;
@@ -493,9 +498,9 @@ bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh,
     ++result.factorizations;
     start = Clock::now();
   }
-  // The linear residual relative to the right-hand side (momentum rows ~ M v_n / dt): 1e-6 of the Picard tolerance,
-  // so that exact discrete solutions (free fall, hydrostatics) stay exact to ~1e-12 as with the LU.
-  const double tolerance = std::max(1e-6 * settings.picardTolerance, 1e-14);
+  // The linear residual relative to the right-hand side (momentum rows ~ M v_n / dt), a fixed fraction of the Picard
+  // tolerance (kLinearToleranceFactor); floor 1e-14.
+  const double tolerance = std::max(kLinearToleranceFactor * settings.picardTolerance, 1e-14);
   const int its =
       m_split.solve(m_matrix, m_rhs, m_predictorDiagonal, u, tolerance, kSplitMaxIterations, m_continuityScale,
                     settings.krylov);
