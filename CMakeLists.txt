@@ -15,11 +15,12 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(PFSI_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PFSI_BUILD_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
-# Tuned for the CPU that builds (AVX2/FMA where present): 18 % less CPU per fluid step on the dam break
-# (docs/performance.md "Fluid solver"). The binaries then run only on CPUs with the builder's instruction set:
-# configure with -DPFSI_NATIVE=OFF to build portable ones. The CGAL translation unit keeps exact floating-point
-# semantics either way (fluid_pfem/CMakeLists.txt: -ffp-contract=off).
-option(PFSI_NATIVE "Compile for the building machine's CPU (-march=native)" ON)
+# Opt-in tuning for the CPU that builds (AVX2/FMA where present): 18 % less CPU per fluid step on the dam break
+# (docs/performance.md "Fluid solver"). Off by default: the binaries then run on any x86-64, and the results are the
+# ones the tests and the stored regression references were measured with — the coarse bird's impulse at 4 ms
+# depends on round-off (0.978 m v portable, 0.969 m v with -march=native; docs/fluid.md "Build flags and chaotic
+# runs"). The CGAL translation unit keeps exact floating-point semantics either way (fluid_pfem/CMakeLists.txt).
+option(PFSI_NATIVE "Compile for the building machine's CPU (-march=native)" OFF)
 if(PFSI_NATIVE)
   include(CheckCXXCompilerFlag)
   check_cxx_compiler_flag(-march=native PFSI_HAS_MARCH_NATIVE)

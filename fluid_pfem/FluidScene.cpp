@@ -64,7 +64,7 @@ void readSolver(const JsonView& fluid, FluidScene& s) {
     s.solver.midpointGeometry = picard->choice("configuration", "end_of_step", {"end_of_step", "midpoint"}) == "midpoint";
     s.solver.picardTolerance = picard->number("tolerance", s.solver.picardTolerance, Range::open(0, 1));
     s.solver.picardMaxIterations = picard->integer("max_iterations", s.solver.picardMaxIterations, Range{1, 1000});
-    s.solver.picardCriterion = picard->choice("criterion", "error_estimate", {"error_estimate", "correction"}) ==
+    s.solver.picardCriterion = picard->choice("criterion", "correction", {"correction", "error_estimate"}) ==
                                        "error_estimate"
                                    ? PicardCriterion::ErrorEstimate
                                    : PicardCriterion::Correction;
