@@ -57,8 +57,9 @@ void readSolver(const JsonView& fluid, FluidScene& s) {
   s.solver.splitPreconditioner = preconditioner == "compact"        ? SplitPreconditioner::Compact
                                  : preconditioner == "lumped_schur" ? SplitPreconditioner::LumpedSchur
                                                                     : SplitPreconditioner::SurfaceSchur;
-  s.solver.krylov = fluid.choice("krylov", "gmres", {"gmres", "bicgstab"}) == "gmres" ? PressureSplit::Krylov::Gmres
-                                                                                     : PressureSplit::Krylov::Bicgstab;
+  s.solver.krylov = fluid.choice("krylov", "bicgstab", {"bicgstab", "gmres"}) == "gmres"
+                        ? PressureSplit::Krylov::Gmres
+                        : PressureSplit::Krylov::Bicgstab;
   if (auto picard = fluid.optionalObject("picard")) {
     picard->allowOnly({"tolerance", "max_iterations", "configuration", "criterion"});
     s.solver.midpointGeometry = picard->choice("configuration", "end_of_step", {"end_of_step", "midpoint"}) == "midpoint";

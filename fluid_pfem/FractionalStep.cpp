@@ -259,8 +259,8 @@ int PressureSplit::gmres(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen:
                          int maxIterations) {
   // GMRES (Saad & Schultz 1986) on the row-weighted system W K u = W b, right-preconditioned by the split B:
   // minimizes |W (b - K u)| over u0 + B W^-1 span{r, (W K B W^-1) r, ...}, one K product and one split per
-  // iteration; Givens rotations keep the least-squares residual; restarted every kRestart iterations from the true
-  // residual, and it stops only when the true residual meets the tolerance.
+  // iteration; Givens rotations keep the least-squares residual, whose norm is the stopping test; restarted every
+  // kRestart iterations from the true residual.
   constexpr int kRestart = 40;
   const Eigen::Index n = b.size();
   const Eigen::VectorXd inverseWeight = m_weight.cwiseInverse();
@@ -274,8 +274,10 @@ int PressureSplit::gmres(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen:
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(kRestart + 1, kRestart);
   Eigen::VectorXd g(kRestart + 1), cs(kRestart), sn(kRestart);
   m_basis.resize(n, kRestart + 1);
+  m_preconditioned.resize(n, kRestart);
   int iterations = 0;
-  while (true) {
+  bool converged = false;
+  while (!converged) {
     work.noalias() = K * u;
     Eigen::VectorXd r = m_weight.cwiseProduct(b - work);
     const double beta = r.norm();
@@ -290,6 +292,7 @@ int PressureSplit::gmres(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen:
       ++iterations;
       work = inverseWeight.cwiseProduct(m_basis.col(j));
       applyInto(work, y);
+      m_preconditioned.col(j) = y;
       w.noalias() = K * y;
       w.array() *= m_weight.array();
       for (int i = 0; i <= j; ++i) {  // modified Gram-Schmidt
@@ -312,18 +315,20 @@ int PressureSplit::gmres(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen:
       g(j + 1) = -sn(j) * g(j);
       g(j) *= cs(j);
       if (std::abs(g(j + 1)) <= target || subdiagonal == 0) {
+        converged = true;
         ++j;
         break;
       }
       m_basis.col(j + 1) = w / subdiagonal;
     }
-    // u += B W^-1 V_j z with H_j z = g_j (upper triangular).
+    // u += Z_j z with H_j z = g_j (upper triangular), Z = B W^-1 V the preconditioned basis kept per iteration.
     const Eigen::VectorXd z = H.topLeftCorner(j, j).triangularView<Eigen::Upper>().solve(g.head(j));
-    work.noalias() = m_basis.leftCols(j) * z;
-    work = inverseWeight.cwiseProduct(work);
-    applyInto(work, y);
-    u += y;
+    u.noalias() += m_preconditioned.leftCols(j) * z;
+    // Converged by the least-squares residual |g_{j+1}| (the true residual in exact arithmetic); a restart starts
+    // from the true residual.
+    if (!u.allFinite()) return -1;
   }
+  return iterations;
 }
 
 int PressureSplit::bicgstab(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen::VectorXd& u, double tolerance,

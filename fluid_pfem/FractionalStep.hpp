@@ -69,12 +69,12 @@ class PressureSplit {
   /// guess in u, with the predictor's diagonal A_d (per unknown; read at the velocity unknowns: the lumped mass / dt), until |b - K u| <= tolerance |b| with the continuity rows weighted by `continuityScale` (makes a
   /// velocity error count alike in the momentum and continuity rows). Returns the BiCGSTAB iterations, or -1 on a
   /// breakdown / not converged in maxIterations.
-  /// `krylov`: the accelerator, right-preconditioned GMRES (restarted every kRestart iterations: one K product
-  /// and one split per iteration) or BiCGSTAB (two of each per iteration). Returns the Krylov iterations (K products).
+  /// `krylov`: the accelerator, BiCGSTAB (two K products and two splits per iteration) or right-preconditioned GMRES
+  /// (restarted every 40 iterations: one of each per iteration). Returns the K products.
   enum class Krylov { Gmres, Bicgstab };
   int solve(const SparseMatrix& K, const Eigen::VectorXd& b, const Eigen::VectorXd& predictorDiagonal,
             Eigen::VectorXd& u, double tolerance, int maxIterations, double continuityScale,
-            Krylov krylov = Krylov::Gmres);
+            Krylov krylov = Krylov::Bicgstab);
 
   /// The pressure Laplacian P of the last setup() (rows/columns: the pressure unknowns in increasing global order).
   const SparseMatrix& laplacian() const { return m_laplacian; }
@@ -118,7 +118,8 @@ class PressureSplit {
                int maxIterations);
   int gmres(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen::VectorXd& u, double tolerance,
             int maxIterations);
-  Eigen::MatrixXd m_basis;  ///< GMRES: the Krylov basis, one column per iteration of a cycle
+  Eigen::MatrixXd m_basis;           ///< GMRES: the Krylov basis, one column per iteration of a cycle
+  Eigen::MatrixXd m_preconditioned;  ///< GMRES: B W^-1 of each basis column (the update without another split)
 };
 
 }  // namespace pfsi::fluid

@@ -58,7 +58,7 @@ struct PspgSettings {
   FluidScheme scheme = FluidScheme::Monolithic;
   SplitPreconditioner splitPreconditioner = SplitPreconditioner::SurfaceSchur;
   /// The fractional step's Krylov accelerator (docs/fluid.md "Fractional step").
-  PressureSplit::Krylov krylov = PressureSplit::Krylov::Gmres;
+  PressureSplit::Krylov krylov = PressureSplit::Krylov::Bicgstab;
   double picardTolerance = 1e-6;  ///< converged when |dv| <= tol (|v| + N^(1/2) h_mean / dt)
   int picardMaxIterations = 25;
   PicardCriterion picardCriterion = PicardCriterion::Correction;

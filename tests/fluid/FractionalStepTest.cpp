@@ -149,6 +149,10 @@ TEST(FractionalStep, LumpedSchurSplitIsTheExactInverseOfAnInviscidSystem) {
   Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
   EXPECT_EQ(split.solve(K, b, predictor, x, 1e-12, 50, 1.0), 1);
   EXPECT_NEAR((x - u).norm(), 0, 1e-10 * u.norm());
+  // GMRES with the exact inverse as preconditioner: one iteration too.
+  Eigen::VectorXd xg = Eigen::VectorXd::Zero(n);
+  EXPECT_EQ(split.solve(K, b, predictor, xg, 1e-12, 50, 1.0, PressureSplit::Krylov::Gmres), 1);
+  EXPECT_NEAR((xg - u).norm(), 0, 1e-10 * u.norm());
 }
 
 TEST(FractionalStep, HydrostaticColumnIsExactFromZeroPressure) {
@@ -237,8 +241,8 @@ TEST(FractionalStep, ConvergesToTheMonolithicSolution) {
 
 TEST(FractionalStep, SchurOperatorsReachTheSameSolutionAndTheSurfaceOnesIterateLess) {
   // A 12 x 10 block with a free top (weak surface pressure, the default) falling onto a floor between two walls, one
-  // step: the three pressure operators of the split reach the same fixed point (the BiCGSTAB tolerance is 1e-6 of
-  // the Picard tolerance whatever the preconditioner), and the two that hold the weak surface pressure's boundary
+  // step: the three pressure operators of the split reach the same fixed point (the linear tolerance is the same
+  // fraction of the Picard tolerance whatever the preconditioner), and the two that hold the weak surface pressure's boundary
   // term need fewer BiCGSTAB iterations than the compact Laplacian with its lumped boundary diagonal.
   Particles start;
   FluidMesh mesh;
@@ -271,6 +275,39 @@ TEST(FractionalStep, SchurOperatorsReachTheSameSolutionAndTheSurfaceOnesIterateL
   RecordProperty("bicgstab_compact", compact);
   RecordProperty("bicgstab_surface_schur", results[SplitPreconditioner::SurfaceSchur].linearIterations);
   RecordProperty("bicgstab_lumped_schur", results[SplitPreconditioner::LumpedSchur].linearIterations);
+}
+
+TEST(FractionalStep, GmresAndBicgstabReachTheSameStepAndGmresNeedsFewerProducts) {
+  // The falling block above, one step with each Krylov accelerator: the same fixed point (v, p within 1e-8), and
+  // GMRES, which minimizes the residual over the Krylov space, needs no more K products than BiCGSTAB.
+  Particles start;
+  FluidMesh mesh;
+  test::makeGrid(12, 10, 0.05, {true, true, true, false}, start, mesh);
+  for (std::size_t a = 0; a < start.size(); ++a)
+    if (!start.isWall(a)) start.v[a] = Vec2(0.2 * start.x[a].y(), -2.0);
+  std::map<PressureSplit::Krylov, PspgStepResult> results;
+  std::map<PressureSplit::Krylov, Particles> ends;
+  for (PressureSplit::Krylov krylov : {PressureSplit::Krylov::Bicgstab, PressureSplit::Krylov::Gmres}) {
+    Particles particles = start;
+    PspgSettings settings = splitSettings();
+    settings.krylov = krylov;
+    PspgSolver solver;
+    results[krylov] = solver.step(particles, mesh, {{1000, 1e-3}}, settings, 2e-3);
+    ASSERT_EQ(results[krylov].status, SolveStatus::Converged) << results[krylov].message;
+    ends[krylov] = particles;
+  }
+  const Particles& reference = ends[PressureSplit::Krylov::Bicgstab];
+  const Particles& gmres = ends[PressureSplit::Krylov::Gmres];
+  double pMax = 0;
+  for (double p : reference.p) pMax = std::max(pMax, std::abs(p));
+  for (std::size_t a = 0; a < reference.size(); ++a) {
+    EXPECT_NEAR((gmres.v[a] - reference.v[a]).norm(), 0, 1e-8 * 2.0) << a;
+    EXPECT_NEAR(gmres.p[a], reference.p[a], 1e-8 * pMax) << a;
+  }
+  EXPECT_LE(results[PressureSplit::Krylov::Gmres].linearIterations,
+            results[PressureSplit::Krylov::Bicgstab].linearIterations);
+  RecordProperty("products_bicgstab", results[PressureSplit::Krylov::Bicgstab].linearIterations);
+  RecordProperty("products_gmres", results[PressureSplit::Krylov::Gmres].linearIterations);
 }
 
 TEST(FractionalStep, MomentumLostByTheFluidIsTheImpulseOnTheWalls) {
