@@ -79,6 +79,7 @@ bool PressureSplit::setup(const SparseMatrix& K, const std::vector<char>& isPres
     }
   }
 
+  buildRowPermutation(K);
   if (!m_hasPressure) return true;
   if (predictorDiagonal) {
     // The Schur complement of the lumped-inertia system, P = G^T A_d^-1 G + S (G = -K_vp, S = -K_pp symmetrized):
@@ -216,6 +217,48 @@ void PressureSplit::splitBlocks(const SparseMatrix& K, const Eigen::VectorXd& pr
   }
 }
 
+void PressureSplit::buildRowPermutation(const SparseMatrix& K) {
+  // Walking the columns j in increasing order, the entries (i, j) reach row i in increasing j: the next free slot
+  // of row i (whose column indices are column i's row indices, sorted) must hold column j, or the pattern is not
+  // structurally symmetric.
+  const int n = static_cast<int>(K.cols());
+  const int* outer = K.outerIndexPtr();
+  const int* inner = K.innerIndexPtr();
+  m_rowProduct = K.isCompressed() && K.rows() == K.cols();
+  m_rowPermutation.assign(m_rowProduct ? K.nonZeros() : 0, -1);
+  std::vector<int> cursor(outer, outer + (m_rowProduct ? n : 0));
+  for (int j = 0; j < n && m_rowProduct; ++j)
+    for (int k = outer[j]; k < outer[j + 1]; ++k) {
+      const int i = inner[k];
+      const int q = cursor[i]++;
+      if (q >= outer[i + 1] || inner[q] != j) {
+        m_rowProduct = false;
+        break;
+      }
+      m_rowPermutation[q] = k;
+    }
+  if (!m_rowProduct) m_rowPermutation.clear();
+  m_rowValues.resize(m_rowPermutation.size());
+}
+
+void PressureSplit::multiply(const SparseMatrix& K, const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
+  if (!m_rowProduct || m_rowValues.size() != static_cast<std::size_t>(K.nonZeros())) {
+    y.noalias() = K * x;
+    return;
+  }
+  const Eigen::Index n = K.rows();
+  y.resize(n);
+  const int* outer = K.outerIndexPtr();
+  const int* inner = K.innerIndexPtr();
+  const double* values = m_rowValues.data();
+  const double* xs = x.data();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double sum = 0;
+    for (int q = outer[i]; q < outer[i + 1]; ++q) sum += values[q] * xs[inner[q]];
+    y(i) = sum;
+  }
+}
+
 Eigen::VectorXd PressureSplit::apply(const Eigen::VectorXd& r) const {
   Eigen::VectorXd y(r.size());
   applyInto(r, y);
@@ -248,6 +291,8 @@ int PressureSplit::solve(const SparseMatrix& K, const Eigen::VectorXd& b, const 
                          Eigen::VectorXd& u, double tolerance, int maxIterations, double continuityScale,
                          Krylov krylov) {
   splitBlocks(K, predictorDiagonal);
+  const double* kValues = K.valuePtr();
+  for (std::size_t q = 0; q < m_rowPermutation.size(); ++q) m_rowValues[q] = kValues[m_rowPermutation[q]];
   const Eigen::Index n = b.size();
   m_weight.setOnes(n);
   for (std::size_t i = 0; i < m_pressure.size(); ++i) m_weight(m_pressure[i]) = continuityScale;
@@ -278,7 +323,7 @@ int PressureSplit::gmres(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen:
   int iterations = 0;
   bool converged = false;
   while (!converged) {
-    work.noalias() = K * u;
+    multiply(K, u, work);
     Eigen::VectorXd r = m_weight.cwiseProduct(b - work);
     const double beta = r.norm();
     if (!std::isfinite(beta)) return -1;
@@ -293,7 +338,7 @@ int PressureSplit::gmres(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen:
       work = inverseWeight.cwiseProduct(m_basis.col(j));
       applyInto(work, y);
       m_preconditioned.col(j) = y;
-      w.noalias() = K * y;
+      multiply(K, y, w);
       w.array() *= m_weight.array();
       for (int i = 0; i <= j; ++i) {  // modified Gram-Schmidt
         H(i, j) = w.dot(m_basis.col(i));
@@ -342,7 +387,8 @@ int PressureSplit::bicgstab(const SparseMatrix& K, const Eigen::VectorXd& b, Eig
     u.setZero();
     return 0;
   }
-  Eigen::VectorXd work = K * u;
+  Eigen::VectorXd work;
+  multiply(K, u, work);
   r -= m_weight.cwiseProduct(work);
   const double target2 = tolerance * tolerance * bNorm2;
   if (r.squaredNorm() <= target2) return 0;
@@ -358,7 +404,7 @@ int PressureSplit::bicgstab(const SparseMatrix& K, const Eigen::VectorXd& b, Eig
     p = r + beta * (p - omega * v);
     work = inverseWeight.cwiseProduct(p);
     applyInto(work, y);
-    v.noalias() = K * y;
+    multiply(K, y, v);
     v.array() *= m_weight.array();
     const double r0v = r0.dot(v);
     if (r0v == 0) return -1;
@@ -370,7 +416,7 @@ int PressureSplit::bicgstab(const SparseMatrix& K, const Eigen::VectorXd& b, Eig
     }
     work = inverseWeight.cwiseProduct(s);
     applyInto(work, z);
-    t.noalias() = K * z;
+    multiply(K, z, t);
     t.array() *= m_weight.array();
     const double tt = t.squaredNorm();
     omega = tt > 0 ? t.dot(s) / tt : 0.0;

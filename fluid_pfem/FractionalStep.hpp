@@ -113,6 +113,16 @@ class PressureSplit {
   int m_analyses = 0;
   std::vector<int> m_analyzedOuter, m_analyzedInner;  ///< pattern of the last analysis
   mutable Eigen::VectorXd m_workVelocity, m_workPressure, m_workGradient;
+  /// K by rows, for the Krylov products: K's pattern is structurally symmetric (node blocks), so its compressed rows
+  /// have the same outer/inner arrays as its columns; m_rowPermutation[q] is the position in K's column storage of
+  /// the entry at row-storage position q (built once per step in setup()), m_rowValues its values (refilled with
+  /// the blocks every solve). A row product gathers x instead of scattering into y: the same sums in the same
+  /// order (column index ascending), so the iterates are bitwise those of Eigen's column product.
+  std::vector<int> m_rowPermutation;
+  std::vector<double> m_rowValues;
+  bool m_rowProduct = false;  ///< false if K's pattern was not structurally symmetric: Eigen's product instead
+  void buildRowPermutation(const SparseMatrix& K);
+  void multiply(const SparseMatrix& K, const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
   void applyInto(const Eigen::VectorXd& r, Eigen::VectorXd& y) const;
   int bicgstab(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen::VectorXd& u, double tolerance,
                int maxIterations);

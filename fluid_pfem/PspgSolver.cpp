@@ -238,40 +238,41 @@ void PspgSolver::buildPattern(const FluidMesh& mesh) {
       outer[column + 1] = position;
     }
   std::fill(m_matrix.valuePtr(), m_matrix.valuePtr() + nonZeros, 0.0);
-  // Slots: element entry (r, c) -> position in the value array.
-  m_slots.assign(mesh.triangles.size() * 81, -1);
+  // Slots: element entry (r, c) -> position in the value array. Column c of node t[b] starts at outer[gc]; within
+  // it, the rows of node t[a] start at the offset of t[a] among t[b]'s neighbours, and row r is then the r-th
+  // kind's place in t[a]'s unknown list: slot = outer[gc] + rowOffset[b][r], rowOffset from 9 neighbour lookups.
+  std::vector<int> within(n * 3, -1);  // per node and kind (vx, vy, p): index in its unknown list, -1 if absent
+  for (std::size_t a = 0; a < n; ++a) {
+    const NodeDofs& d = m_dofs[a];
+    const int ids[3] = {d.velocity[0], d.velocity[1], d.pressure};
+    for (int kind = 0; kind < 3; ++kind)
+      for (int i = 0; i < m_unknownCount[a]; ++i)
+        if (ids[kind] >= 0 && m_unknownsOf[3 * a + i] == ids[kind]) within[3 * a + kind] = i;
+  }
+  m_slots.resize(mesh.triangles.size() * 81);
   for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
     const auto& t = mesh.triangles[e];
-    // Position of node t[a] among the neighbours of node t[b], and the index of each element slot in its node's
-    // unknown list (-1: not an unknown).
-    int neighbour[3][3];
+    int slotWithin[9];  // element slot r -> index in its node's unknown list (-1: not an unknown)
+    for (int r = 0; r < 9; ++r)
+      slotWithin[r] = r < 6 ? within[3 * t[r / 2] + r % 2] : within[3 * t[r - 6] + 2];
+    int rowOffset[3][9];
     for (int b = 0; b < 3; ++b)
       for (int a = 0; a < 3; ++a) {
         int k = m_adjacencyStart[t[b]];
         while (m_adjacency[k] != t[a]) ++k;
-        neighbour[b][a] = k;
+        const int offset = m_neighbourOffset[k];
+        for (int r : {2 * a, 2 * a + 1, 6 + a}) rowOffset[b][r] = slotWithin[r] < 0 ? -1 : offset + slotWithin[r];
       }
-    int within[9];
-    for (int r = 0; r < 9; ++r) {
-      const int node = r < 6 ? t[r / 2] : t[r - 6];
-      const NodeDofs& d = m_dofs[node];
-      const int kind = r < 6 ? r % 2 : 2;
-      const int id = kind < 2 ? d.velocity[kind] : d.pressure;
-      within[r] = -1;
-      if (id < 0) continue;
-      for (int i = 0; i < m_unknownCount[node]; ++i)
-        if (m_unknownsOf[3 * node + i] == id) within[r] = i;
-    }
+    int* slots = &m_slots[e * 81];
+    for (int r = 0; r < 9; ++r)
+      for (int c = 0; c < 9; ++c) slots[r * 9 + c] = -1;
     for (int c = 0; c < 9; ++c) {
-      if (within[c] < 0) continue;
+      if (slotWithin[c] < 0) continue;
       const int b = c < 6 ? c / 2 : c - 6;
-      const NodeDofs& d = m_dofs[t[b]];
-      const int gc = c < 6 ? d.velocity[c % 2] : d.pressure;
-      for (int r = 0; r < 9; ++r) {
-        if (within[r] < 0) continue;
-        const int a = r < 6 ? r / 2 : r - 6;
-        m_slots[e * 81 + r * 9 + c] = outer[gc] + m_neighbourOffset[neighbour[b][a]] + within[r];
-      }
+      const int gc = m_unknownsOf[3 * t[b] + slotWithin[c]];
+      const int start = outer[gc];
+      for (int r = 0; r < 9; ++r)
+        if (rowOffset[b][r] >= 0) slots[r * 9 + c] = start + rowOffset[b][r];
     }
   }
 }
@@ -280,13 +281,11 @@ namespace {
 
 /// Element system on positions `x`, with tau from the mean nodal speed of `vTau` and the velocity history
 /// `history` (v_n per node, free-slip wall particles included: PspgSolver::m_history).
-ElementSystem localSystem(const Particles& particles, const std::array<int, 3>& t,
-                          const std::vector<FluidProperties>& bodies, const PspgSettings& settings, double dt,
-                          const std::vector<Vec2>& x, const std::vector<Vec2>& vTau,
+ElementSystem localSystem(const std::array<int, 3>& t, const FluidProperties& props, const PspgSettings& settings,
+                          double dt, const std::vector<Vec2>& x, const std::vector<Vec2>& vTau,
                           const std::vector<Vec2>& history, double* area, ElementParameters* used = nullptr) {
   const TriangleGeometry g = triangleGeometry(x[t[0]], x[t[1]], x[t[2]]);
   *area = g.area;
-  const FluidProperties props = elementProperties(particles, t, bodies);
   const double speed = (vTau[t[0]].norm() + vTau[t[1]].norm() + vTau[t[2]].norm()) / 3;
   ElementParameters params;
   params.density = props.density;
@@ -311,8 +310,7 @@ void PspgSolver::scatter(std::size_t element, const int* index, const ElementMat
   }
 }
 
-bool PspgSolver::assemble(const Particles& particles, const FluidMesh& mesh,
-                          const std::vector<FluidProperties>& bodies, const PspgSettings& settings, double dt,
+bool PspgSolver::assemble(const Particles& particles, const FluidMesh& mesh, const PspgSettings& settings, double dt,
                           const std::vector<Vec2>& x, const std::vector<Vec2>& v) {
   std::fill(m_matrix.valuePtr(), m_matrix.valuePtr() + m_matrix.nonZeros(), 0.0);
   m_rhs.setZero(m_unknowns);
@@ -321,7 +319,8 @@ bool PspgSolver::assemble(const Particles& particles, const FluidMesh& mesh,
     const auto& t = mesh.triangles[e];
     double area = 0;
     ElementParameters params;
-    ElementSystem s = localSystem(particles, t, bodies, settings, dt, x, v, m_history, &area, &params);
+    ElementSystem s = localSystem(t, m_elementProperties[e], settings, dt, x, v, m_history, &area, &params);
+    m_elementArea[e] = area;
     if (!(area > 0)) return false;
     if (m_dilatation != 0)  // volume correction: int q s on the (negated) continuity rows
       for (int b = 0; b < 3; ++b) s.rhs(6 + b) -= m_dilatation * area / 3;
@@ -363,7 +362,29 @@ bool PspgSolver::assemble(const Particles& particles, const FluidMesh& mesh,
       else
         fixed(6 + a) = settings.surfacePressure;
     }
-    scatter(e, index, T.transpose() * s.matrix * T, T.transpose() * (s.rhs - s.matrix * fixed), values);
+    // T^T A T with T's zeros skipped (at most two entries per column, in increasing row order): the same sums in
+    // the same order as the dense product, whose other terms are exact zeros.
+    int nonzeroRows[9][2], nonzeroCount[9];
+    for (int c = 0; c < 9; ++c) {
+      nonzeroCount[c] = 0;
+      for (int k = 0; k < 9; ++k)
+        if (T(k, c) != 0) nonzeroRows[c][nonzeroCount[c]++] = k;
+    }
+    ElementMatrix left;  // T^T A
+    for (int j = 0; j < 9; ++j)
+      for (int i = 0; i < 9; ++i) {
+        double sum = 0;
+        for (int q = 0; q < nonzeroCount[i]; ++q) sum += T(nonzeroRows[i][q], i) * s.matrix(nonzeroRows[i][q], j);
+        left(i, j) = sum;
+      }
+    ElementMatrix transformed;  // (T^T A) T
+    for (int j = 0; j < 9; ++j)
+      for (int i = 0; i < 9; ++i) {
+        double sum = 0;
+        for (int q = 0; q < nonzeroCount[j]; ++q) sum += left(i, nonzeroRows[j][q]) * T(nonzeroRows[j][q], j);
+        transformed(i, j) = sum;
+      }
+    scatter(e, index, transformed, T.transpose() * (s.rhs - s.matrix * fixed), values);
   }
   const std::vector<Vec2> loads = surfaceLoads(particles, mesh, x, settings.surfacePressure);
   for (std::size_t a = 0; a < particles.size(); ++a)
@@ -372,17 +393,17 @@ bool PspgSolver::assemble(const Particles& particles, const FluidMesh& mesh,
   return true;
 }
 
-std::vector<Vec2> PspgSolver::reactions(const Particles& particles, const FluidMesh& mesh,
-                                        const std::vector<FluidProperties>& bodies, const PspgSettings& settings,
+std::vector<Vec2> PspgSolver::reactions(const Particles& particles, const FluidMesh& mesh, const PspgSettings& settings,
                                         double dt, const std::vector<Vec2>& x, const std::vector<Vec2>& vTau,
                                         const std::vector<Vec2>& v, const std::vector<double>& p) const {
   // Residual of the momentum rows at wall nodes: R_a = (A_e [v; p] - f_e)_a - surface loads = the force the wall
   // applies to the fluid. The force on the wall by the fluid is -R_a.
   std::vector<Vec2> force(particles.size(), Vec2::Zero());
-  for (const auto& t : mesh.triangles) {
+  for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
+    const auto& t = mesh.triangles[e];
     if (!particles.isWall(t[0]) && !particles.isWall(t[1]) && !particles.isWall(t[2])) continue;
     double area = 0;
-    const ElementSystem s = localSystem(particles, t, bodies, settings, dt, x, vTau, m_history, &area);
+    const ElementSystem s = localSystem(t, m_elementProperties[e], settings, dt, x, vTau, m_history, &area);
     ElementVector state;
     for (int a = 0; a < 3; ++a) {
       state.segment<2>(2 * a) = v[t[a]];
@@ -398,16 +419,16 @@ std::vector<Vec2> PspgSolver::reactions(const Particles& particles, const FluidM
   return force;
 }
 
-bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh,
-                            const std::vector<FluidProperties>& bodies, const PspgSettings& settings, double dt,
+bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh, const PspgSettings& settings, double dt,
                             const std::vector<Vec2>& x, int iteration, Eigen::VectorXd& u, PspgStepResult& result) {
   auto start = Clock::now();
   // Predictor operator: the lumped mass rho A / 3 / dt on this iterate's configuration (the viscous part is left to
   // the iteration): a rigid motion, whose viscous term vanishes, is then exact in one application.
+  // (The element areas on x are assemble()'s of this iterate.)
   m_predictorDiagonal.setZero(m_unknowns);
-  for (const auto& t : mesh.triangles) {
-    const double area = triangleGeometry(x[t[0]], x[t[1]], x[t[2]]).area;
-    const double m = elementProperties(particles, t, bodies).density * area / 3 / dt;
+  for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
+    const auto& t = mesh.triangles[e];
+    const double m = m_elementProperties[e].density * m_elementArea[e] / 3 / dt;
     for (int a : t)
       for (int j = 0; j < 2; ++j)
         if (m_dofs[a].velocity[j] >= 0) m_predictorDiagonal(m_dofs[a].velocity[j]) += m;
@@ -417,7 +438,7 @@ bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh,
     std::vector<double> density(mesh.triangles.size());
     double densitySum = 0;
     for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
-      density[e] = elementProperties(particles, mesh.triangles[e], bodies).density;
+      density[e] = m_elementProperties[e].density;
       densitySum += density[e];
     }
     std::vector<int> nodePressure(particles.size(), -1);
@@ -523,6 +544,11 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
   auto start = Clock::now();
   numberUnknowns(particles, mesh, settings);
   buildPattern(mesh);
+  // Element properties (fixed within the step: the nodes' bodies) and the areas of the current iterate.
+  m_elementProperties.resize(mesh.triangles.size());
+  for (std::size_t e = 0; e < mesh.triangles.size(); ++e)
+    m_elementProperties[e] = elementProperties(particles, mesh.triangles[e], bodies);
+  m_elementArea.assign(mesh.triangles.size(), 0.0);
   m_dilatation = 0;
   if (settings.volumeCorrection > 0) {
     const double area = meshArea(particles, mesh);
@@ -559,7 +585,7 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
       x[a] = particles.x[a] + theta * dt * (particles.isWall(a) ? particles.vStep[a] : v[a]);
     vAssembled = v;
     start = Clock::now();
-    const bool valid = assemble(particles, mesh, bodies, settings, dt, x, v);
+    const bool valid = assemble(particles, mesh, settings, dt, x, v);
     result.timings.assembly += secondsSince(start);
     if (!valid) {
       result.status = SolveStatus::InvertedElement;
@@ -567,7 +593,7 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
       return result;
     }
     if (settings.scheme == FluidScheme::FractionalStep) {
-      if (!solveSplit(particles, mesh, bodies, settings, dt, x, k, u, result)) return result;
+      if (!solveSplit(particles, mesh, settings, dt, x, k, u, result)) return result;
     } else {
     if (!analyzed) {
       start = Clock::now();
@@ -656,7 +682,7 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
     std::vector<Vec2> xAssembled(n);
     for (std::size_t a = 0; a < n; ++a)
       xAssembled[a] = particles.x[a] + theta * dt * (particles.isWall(a) ? particles.vStep[a] : vAssembled[a]);
-    result.wallReactions = reactions(particles, mesh, bodies, settings, dt, xAssembled, vAssembled, v, p);
+    result.wallReactions = reactions(particles, mesh, settings, dt, xAssembled, vAssembled, v, p);
     result.viscousDissipation = dt * viscousPower(particles, mesh, bodies, xAssembled, v);
   } else {
     result.wallReactions.assign(n, Vec2::Zero());

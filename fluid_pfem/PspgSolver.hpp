@@ -133,17 +133,14 @@ class PspgSolver {
   void buildPattern(const FluidMesh& mesh);
   /// Assemble the system on the positions `x` with the PSPG speeds from `v`; also returns element systems when
   /// `residualOnly` is false. Returns false if an element is inverted.
-  bool assemble(const Particles& particles, const FluidMesh& mesh, const std::vector<FluidProperties>& bodies,
-                const PspgSettings& settings, double dt, const std::vector<Vec2>& x, const std::vector<Vec2>& v);
+  bool assemble(const Particles& particles, const FluidMesh& mesh, const PspgSettings& settings, double dt, const std::vector<Vec2>& x, const std::vector<Vec2>& v);
   /// Add an element's (transformed) matrix and right-hand side at its unknowns `index` (-1: none).
   void scatter(std::size_t element, const int* index, const ElementMatrix& A, const ElementVector& f, double* values);
   /// Fractional step: solve this iteration's system into u (warm start: the previous iterate; iteration 1 sets up
   /// the split and starts from v_n, p_n). On failure fills result's status and message and returns false.
-  bool solveSplit(const Particles& particles, const FluidMesh& mesh, const std::vector<FluidProperties>& bodies,
-                  const PspgSettings& settings, double dt, const std::vector<Vec2>& x, int iteration,
+  bool solveSplit(const Particles& particles, const FluidMesh& mesh, const PspgSettings& settings, double dt, const std::vector<Vec2>& x, int iteration,
                   Eigen::VectorXd& u, PspgStepResult& result);
-  std::vector<Vec2> reactions(const Particles& particles, const FluidMesh& mesh,
-                              const std::vector<FluidProperties>& bodies, const PspgSettings& settings, double dt,
+  std::vector<Vec2> reactions(const Particles& particles, const FluidMesh& mesh, const PspgSettings& settings, double dt,
                               const std::vector<Vec2>& x, const std::vector<Vec2>& vTau,
                               const std::vector<Vec2>& v, const std::vector<double>& p) const;
 
@@ -158,6 +155,8 @@ class PspgSolver {
   Eigen::VectorXd m_rhs;
   /// Per element, bit k set when the edge (t[k], t[k+1]) is a free-surface edge (weak surface pressure only).
   std::vector<unsigned char> m_surfaceEdges;
+  std::vector<FluidProperties> m_elementProperties;  ///< per element, once per step (elementProperties)
+  std::vector<double> m_elementArea;                 ///< per element: its area on the iterate assemble() last saw
   std::vector<int> m_slots;  ///< per element 81 positions into m_matrix's value array (-1: not an unknown pair)
   // buildPattern's work arrays (kept: no allocation per step once sized).
   std::vector<int> m_unknownsOf, m_unknownCount, m_adjacencyStart, m_adjacency, m_neighbourOffset;
