@@ -225,7 +225,7 @@ void PressureSplit::buildRowPermutation(const SparseMatrix& K) {
   const int* outer = K.outerIndexPtr();
   const int* inner = K.innerIndexPtr();
   m_rowProduct = K.isCompressed() && K.rows() == K.cols();
-  m_rowPermutation.assign(m_rowProduct ? K.nonZeros() : 0, -1);
+  std::vector<int> byRow(m_rowProduct ? K.nonZeros() : 0, -1);
   std::vector<int> cursor(outer, outer + (m_rowProduct ? n : 0));
   for (int j = 0; j < n && m_rowProduct; ++j)
     for (int k = outer[j]; k < outer[j + 1]; ++k) {
@@ -235,9 +235,27 @@ void PressureSplit::buildRowPermutation(const SparseMatrix& K) {
         m_rowProduct = false;
         break;
       }
-      m_rowPermutation[q] = k;
+      byRow[q] = k;
     }
-  if (!m_rowProduct) m_rowPermutation.clear();
+  m_rowGroups.clear();
+  m_rowPermutation.clear();
+  if (m_rowProduct) {
+    // Groups of up to three consecutive rows with the same columns (a node's unknowns: K's node-block pattern),
+    // their values interleaved by column, so that one load of x serves the whole group.
+    m_rowPermutation.resize(byRow.size());
+    for (int i = 0; i < n;) {
+      const int length = outer[i + 1] - outer[i];
+      int size = 1;
+      while (size < 3 && i + size < n && outer[i + size + 1] - outer[i + size] == length &&
+             std::equal(inner + outer[i], inner + outer[i + 1], inner + outer[i + size]))
+        ++size;
+      m_rowGroups.push_back(i);
+      for (int r = 0; r < size; ++r)
+        for (int q = 0; q < length; ++q) m_rowPermutation[outer[i] + q * size + r] = byRow[outer[i + r] + q];
+      i += size;
+    }
+    m_rowGroups.push_back(n);
+  }
   m_rowValues.resize(m_rowPermutation.size());
 }
 
@@ -250,12 +268,39 @@ void PressureSplit::multiply(const SparseMatrix& K, const Eigen::VectorXd& x, Ei
   y.resize(n);
   const int* outer = K.outerIndexPtr();
   const int* inner = K.innerIndexPtr();
-  const double* values = m_rowValues.data();
   const double* xs = x.data();
-  for (Eigen::Index i = 0; i < n; ++i) {
-    double sum = 0;
-    for (int q = outer[i]; q < outer[i + 1]; ++q) sum += values[q] * xs[inner[q]];
-    y(i) = sum;
+  double* ys = y.data();
+  // Each row's sum runs over its columns in increasing order from 0, as in Eigen's column product: bitwise the same.
+  for (std::size_t g = 0; g + 1 < m_rowGroups.size(); ++g) {
+    const int i = m_rowGroups[g], size = m_rowGroups[g + 1] - i;
+    const int* columns = inner + outer[i];
+    const int length = outer[i + 1] - outer[i];
+    const double* v = m_rowValues.data() + outer[i];
+    if (size == 3) {
+      double s0 = 0, s1 = 0, s2 = 0;
+      for (int q = 0; q < length; ++q, v += 3) {
+        const double xq = xs[columns[q]];
+        s0 += v[0] * xq;
+        s1 += v[1] * xq;
+        s2 += v[2] * xq;
+      }
+      ys[i] = s0;
+      ys[i + 1] = s1;
+      ys[i + 2] = s2;
+    } else if (size == 2) {
+      double s0 = 0, s1 = 0;
+      for (int q = 0; q < length; ++q, v += 2) {
+        const double xq = xs[columns[q]];
+        s0 += v[0] * xq;
+        s1 += v[1] * xq;
+      }
+      ys[i] = s0;
+      ys[i + 1] = s1;
+    } else {
+      double s0 = 0;
+      for (int q = 0; q < length; ++q) s0 += v[q] * xs[columns[q]];
+      ys[i] = s0;
+    }
   }
 }
 

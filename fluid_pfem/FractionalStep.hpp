@@ -114,10 +114,13 @@ class PressureSplit {
   std::vector<int> m_analyzedOuter, m_analyzedInner;  ///< pattern of the last analysis
   mutable Eigen::VectorXd m_workVelocity, m_workPressure, m_workGradient;
   /// K by rows, for the Krylov products: K's pattern is structurally symmetric (node blocks), so its compressed rows
-  /// have the same outer/inner arrays as its columns; m_rowPermutation[q] is the position in K's column storage of
-  /// the entry at row-storage position q (built once per step in setup()), m_rowValues its values (refilled with
-  /// the blocks every solve). A row product gathers x instead of scattering into y: the same sums in the same
-  /// order (column index ascending), so the iterates are bitwise those of Eigen's column product.
+  /// have the same outer/inner arrays as its columns. Rows with the same columns (a node's two or three unknowns)
+  /// form a group (m_rowGroups: first row of each, then K.rows()) whose values are stored interleaved by column;
+  /// m_rowPermutation[q] is the position in K's column storage of the value at q (built once per step in setup()),
+  /// m_rowValues the values (gathered every solve). A row product gathers x instead of scattering into y, one load
+  /// of x per group: the same sums in the same order (column index ascending), so the iterates are bitwise those of
+  /// Eigen's column product.
+  std::vector<int> m_rowGroups;
   std::vector<int> m_rowPermutation;
   std::vector<double> m_rowValues;
   bool m_rowProduct = false;  ///< false if K's pattern was not structurally symmetric: Eigen's product instead

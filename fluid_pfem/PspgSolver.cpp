@@ -29,29 +29,39 @@ double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-/// The edges in exactly one kept triangle, as sorted (min, max) node pairs (a sort of the 3E edges: no map nodes).
-std::vector<std::pair<int, int>> singleEdges(const FluidMesh& mesh) {
-  std::vector<std::pair<int, int>> all;
-  all.reserve(3 * mesh.triangles.size());
+/// Per triangle, bit k set when its edge (t[k], t[k+1]) is in no other kept triangle: each edge is looked up among
+/// the triangles around its first node (a node-to-triangle incidence, no sort of the 3E edges).
+std::vector<unsigned char> singleEdgeMask(const FluidMesh& mesh) {
+  const std::size_t nt = mesh.triangles.size();
+  int nodes = 0;
   for (const auto& t : mesh.triangles)
+    for (int a : t) nodes = std::max(nodes, a + 1);
+  std::vector<int> start(nodes + 1, 0);
+  for (const auto& t : mesh.triangles)
+    for (int a : t) ++start[a + 1];
+  for (int a = 0; a < nodes; ++a) start[a + 1] += start[a];
+  std::vector<int> around(start[nodes]);
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (std::size_t e = 0; e < nt; ++e)
+      for (int a : mesh.triangles[e]) around[fill[a]++] = static_cast<int>(e);
+  }
+  std::vector<unsigned char> mask(nt, 0);
+  for (std::size_t e = 0; e < nt; ++e) {
+    const auto& t = mesh.triangles[e];
     for (int k = 0; k < 3; ++k) {
       const int a = t[k], b = t[(k + 1) % 3];
-      all.emplace_back(std::min(a, b), std::max(a, b));
+      bool shared = false;
+      for (int q = start[a]; q < start[a + 1] && !shared; ++q) {
+        const int f = around[q];
+        if (f == static_cast<int>(e)) continue;
+        const auto& u = mesh.triangles[f];
+        shared = u[0] == b || u[1] == b || u[2] == b;
+      }
+      if (!shared) mask[e] |= static_cast<unsigned char>(1u << k);
     }
-  std::sort(all.begin(), all.end());
-  std::vector<std::pair<int, int>> single;
-  for (std::size_t i = 0; i < all.size();) {
-    std::size_t j = i + 1;
-    while (j < all.size() && all[j] == all[i]) ++j;
-    if (j - i == 1) single.push_back(all[i]);
-    i = j;
   }
-  return single;
-}
-
-bool isSingle(const std::vector<std::pair<int, int>>& single, int a, int b) {
-  const std::pair<int, int> key = a < b ? std::pair<int, int>(a, b) : std::pair<int, int>(b, a);
-  return std::binary_search(single.begin(), single.end(), key);
+  return mask;
 }
 
 /// Nodal loads of p_ext on the free-surface edges (boundary edges of the kept triangles that are not wall-wall).
@@ -59,11 +69,12 @@ std::vector<Vec2> surfaceLoads(const Particles& particles, const FluidMesh& mesh
                                double surfacePressure) {
   std::vector<Vec2> loads(particles.size(), Vec2::Zero());
   if (surfacePressure == 0) return loads;
-  const std::vector<std::pair<int, int>> single = singleEdges(mesh);
-  for (const auto& t : mesh.triangles) {
+  const std::vector<unsigned char> single = singleEdgeMask(mesh);
+  for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
+    const auto& t = mesh.triangles[e];
     for (int k = 0; k < 3; ++k) {
       const int a = t[k], b = t[(k + 1) % 3];
-      if (!isSingle(single, a, b) || (particles.isWall(a) && particles.isWall(b))) continue;
+      if (!(single[e] & (1u << k)) || (particles.isWall(a) && particles.isWall(b))) continue;
       const Vec2 load = edgePressureLoad(x[a], x[b], surfacePressure);
       loads[a] += load;
       loads[b] += load;
@@ -90,12 +101,13 @@ FluidProperties elementProperties(const Particles& particles, const std::array<i
 }
 
 std::vector<Vec2> wallNormals(const Particles& particles, const FluidMesh& mesh) {
-  const std::vector<std::pair<int, int>> single = singleEdges(mesh);
+  const std::vector<unsigned char> single = singleEdgeMask(mesh);
   std::vector<Vec2> normals(particles.size(), Vec2::Zero());
-  for (const auto& t : mesh.triangles) {
+  for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
+    const auto& t = mesh.triangles[e];
     for (int k = 0; k < 3; ++k) {
       const int a = t[k], b = t[(k + 1) % 3];
-      if (!particles.isWall(a) || !particles.isWall(b) || !isSingle(single, a, b)) continue;
+      if (!particles.isWall(a) || !particles.isWall(b) || !(single[e] & (1u << k))) continue;
       const Vec2 d = particles.x[b] - particles.x[a];
       const Vec2 outward = Vec2(d.y(), -d.x()).normalized();
       normals[a] += outward;
@@ -138,12 +150,12 @@ void PspgSolver::numberUnknowns(const Particles& particles, const FluidMesh& mes
   // Free-surface edges (boundary edges of the kept triangles that are not wall-wall) per element, for the penalty.
   m_surfaceEdges.assign(mesh.triangles.size(), 0);
   if (weakSurface) {
-    const std::vector<std::pair<int, int>> single = singleEdges(mesh);
+    const std::vector<unsigned char> single = singleEdgeMask(mesh);
     for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
       const auto& t = mesh.triangles[e];
       for (int k = 0; k < 3; ++k) {
         const int a = t[k], b = t[(k + 1) % 3];
-        if (!(particles.isWall(a) && particles.isWall(b)) && isSingle(single, a, b))
+        if (!(particles.isWall(a) && particles.isWall(b)) && (single[e] & (1u << k)))
           m_surfaceEdges[e] |= static_cast<unsigned char>(1u << k);
       }
     }
@@ -240,7 +252,8 @@ void PspgSolver::buildPattern(const FluidMesh& mesh) {
   std::fill(m_matrix.valuePtr(), m_matrix.valuePtr() + nonZeros, 0.0);
   // Slots: element entry (r, c) -> position in the value array. Column c of node t[b] starts at outer[gc]; within
   // it, the rows of node t[a] start at the offset of t[a] among t[b]'s neighbours, and row r is then the r-th
-  // kind's place in t[a]'s unknown list: slot = outer[gc] + rowOffset[b][r], rowOffset from 9 neighbour lookups.
+  // kind's place in t[a]'s unknown list: slot = m_slotColumn[9e + c] + m_slotRow[27e + 9b + r], from 9 neighbour
+  // lookups per element (36 integers instead of 81: the scatter's memory traffic).
   std::vector<int> within(n * 3, -1);  // per node and kind (vx, vy, p): index in its unknown list, -1 if absent
   for (std::size_t a = 0; a < n; ++a) {
     const NodeDofs& d = m_dofs[a];
@@ -249,30 +262,24 @@ void PspgSolver::buildPattern(const FluidMesh& mesh) {
       for (int i = 0; i < m_unknownCount[a]; ++i)
         if (ids[kind] >= 0 && m_unknownsOf[3 * a + i] == ids[kind]) within[3 * a + kind] = i;
   }
-  m_slots.resize(mesh.triangles.size() * 81);
+  m_slotColumn.resize(mesh.triangles.size() * 9);
+  m_slotRow.resize(mesh.triangles.size() * 27);
   for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
     const auto& t = mesh.triangles[e];
     int slotWithin[9];  // element slot r -> index in its node's unknown list (-1: not an unknown)
     for (int r = 0; r < 9; ++r)
       slotWithin[r] = r < 6 ? within[3 * t[r / 2] + r % 2] : within[3 * t[r - 6] + 2];
-    int rowOffset[3][9];
+    int* rowOffset = &m_slotRow[e * 27];
     for (int b = 0; b < 3; ++b)
       for (int a = 0; a < 3; ++a) {
         int k = m_adjacencyStart[t[b]];
         while (m_adjacency[k] != t[a]) ++k;
         const int offset = m_neighbourOffset[k];
-        for (int r : {2 * a, 2 * a + 1, 6 + a}) rowOffset[b][r] = slotWithin[r] < 0 ? -1 : offset + slotWithin[r];
+        for (int r : {2 * a, 2 * a + 1, 6 + a}) rowOffset[9 * b + r] = slotWithin[r] < 0 ? -1 : offset + slotWithin[r];
       }
-    int* slots = &m_slots[e * 81];
-    for (int r = 0; r < 9; ++r)
-      for (int c = 0; c < 9; ++c) slots[r * 9 + c] = -1;
     for (int c = 0; c < 9; ++c) {
-      if (slotWithin[c] < 0) continue;
       const int b = c < 6 ? c / 2 : c - 6;
-      const int gc = m_unknownsOf[3 * t[b] + slotWithin[c]];
-      const int start = outer[gc];
-      for (int r = 0; r < 9; ++r)
-        if (rowOffset[b][r] >= 0) slots[r * 9 + c] = start + rowOffset[b][r];
+      m_slotColumn[e * 9 + c] = slotWithin[c] < 0 ? -1 : outer[m_unknownsOf[3 * t[b] + slotWithin[c]]];
     }
   }
 }
@@ -301,12 +308,16 @@ ElementSystem localSystem(const std::array<int, 3>& t, const FluidProperties& pr
 
 void PspgSolver::scatter(std::size_t element, const int* index, const ElementMatrix& A, const ElementVector& f,
                          double* values) {
-  for (int r = 0; r < 9; ++r) {
-    if (index[r] < 0) continue;
-    m_rhs(index[r]) += f(r);
-    const int* slot = &m_slots[element * 81 + r * 9];
-    for (int c = 0; c < 9; ++c)
-      if (slot[c] >= 0) values[slot[c]] += A(r, c);
+  for (int r = 0; r < 9; ++r)
+    if (index[r] >= 0) m_rhs(index[r]) += f(r);
+  const int* column = &m_slotColumn[element * 9];
+  const int* rowOffset = &m_slotRow[element * 27];
+  for (int c = 0; c < 9; ++c) {
+    if (column[c] < 0) continue;
+    double* start = values + column[c];
+    const int* rows = rowOffset + 9 * (c < 6 ? c / 2 : c - 6);
+    for (int r = 0; r < 9; ++r)
+      if (rows[r] >= 0) start[rows[r]] += A(r, c);
   }
 }
 

@@ -157,7 +157,9 @@ class PspgSolver {
   std::vector<unsigned char> m_surfaceEdges;
   std::vector<FluidProperties> m_elementProperties;  ///< per element, once per step (elementProperties)
   std::vector<double> m_elementArea;                 ///< per element: its area on the iterate assemble() last saw
-  std::vector<int> m_slots;  ///< per element 81 positions into m_matrix's value array (-1: not an unknown pair)
+  /// Per element: the start of each of its 9 columns in m_matrix's value array (-1: not an unknown), and per column
+  /// node b (3) the offset of each of its 9 rows within that column (-1: not an unknown).
+  std::vector<int> m_slotColumn, m_slotRow;
   // buildPattern's work arrays (kept: no allocation per step once sized).
   std::vector<int> m_unknownsOf, m_unknownCount, m_adjacencyStart, m_adjacency, m_neighbourOffset;
   Eigen::UmfPackLU<Eigen::SparseMatrix<double>> m_lu;
