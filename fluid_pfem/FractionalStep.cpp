@@ -80,6 +80,7 @@ bool PressureSplit::setup(const SparseMatrix& K, const std::vector<char>& isPres
   }
 
   buildRowPermutation(K);
+  buildBlockRowPermutations();
   if (!m_hasPressure) return true;
   if (predictorDiagonal) {
     // The Schur complement of the lumped-inertia system, P = G^T A_d^-1 G + S (G = -K_vp, S = -K_pp symmetrized):
@@ -209,6 +210,12 @@ void PressureSplit::splitBlocks(const SparseMatrix& K, const Eigen::VectorXd& pr
         if (kind[inner[k]]) *divergence++ = values[k];
     }
   }
+  if (m_blockRows) {
+    const double* d = m_divergence.valuePtr();
+    for (std::size_t q = 0; q < m_divergenceByRow.size(); ++q) m_divergenceRowValues[q] = d[m_divergenceByRow[q]];
+    const double* g = m_gradient.valuePtr();
+    for (std::size_t q = 0; q < m_gradientByRow.size(); ++q) m_gradientRowValues[q] = g[m_gradientByRow[q]];
+  }
   const Eigen::Index nv = static_cast<Eigen::Index>(m_velocity.size());
   m_inverseDiagonal.resize(nv);
   for (Eigen::Index i = 0; i < nv; ++i) {
@@ -304,6 +311,41 @@ void PressureSplit::multiply(const SparseMatrix& K, const Eigen::VectorXd& x, Ei
   }
 }
 
+namespace {
+
+/// For a compressed-column matrix M (rows x cols) and the compressed-column pattern (outer, inner) of a matrix with
+/// M's transposed pattern (its column i = M's row i): position in M's storage of each entry of that pattern (M read
+/// by rows). False if the pattern is not M's transposed one.
+bool transposedPositions(const Eigen::SparseMatrix<double>& M, const int* outer, const int* inner,
+                         std::vector<int>& positions) {
+  const int* mOuter = M.outerIndexPtr();
+  const int* mInner = M.innerIndexPtr();
+  positions.assign(M.nonZeros(), -1);
+  if (outer[M.rows()] != M.nonZeros()) return false;
+  std::vector<int> cursor(outer, outer + M.rows());
+  for (Eigen::Index j = 0; j < M.cols(); ++j)
+    for (int k = mOuter[j]; k < mOuter[j + 1]; ++k) {
+      const int i = mInner[k];
+      const int q = cursor[i]++;
+      if (q >= outer[i + 1] || inner[q] != j) return false;
+      positions[q] = k;
+    }
+  return true;
+}
+
+}  // namespace
+
+void PressureSplit::buildBlockRowPermutations() {
+  // K_pv's rows have the columns of K_vp's columns and conversely (K's pattern is structurally symmetric).
+  m_blockRows = m_rowProduct && m_gradient.isCompressed() && m_divergence.isCompressed() &&
+                transposedPositions(m_divergence, m_gradient.outerIndexPtr(), m_gradient.innerIndexPtr(),
+                                    m_divergenceByRow) &&
+                transposedPositions(m_gradient, m_divergence.outerIndexPtr(), m_divergence.innerIndexPtr(),
+                                    m_gradientByRow);
+  m_divergenceRowValues.resize(m_blockRows ? m_divergenceByRow.size() : 0);
+  m_gradientRowValues.resize(m_blockRows ? m_gradientByRow.size() : 0);
+}
+
 Eigen::VectorXd PressureSplit::apply(const Eigen::VectorXd& r) const {
   Eigen::VectorXd y(r.size());
   applyInto(r, y);
@@ -322,10 +364,33 @@ void PressureSplit::applyInto(const Eigen::VectorXd& r, Eigen::VectorXd& y) cons
     Eigen::VectorXd& rp = m_workPressure;
     rp.resize(np);
     for (Eigen::Index i = 0; i < np; ++i) rp(i) = r(m_pressure[i]);
-    rp.noalias() -= m_divergence * velocity;
-    const Eigen::VectorXd pressure = -m_cholesky.solve(rp);
-    // 3. Velocity correction by the pressure gradient.
-    m_workGradient.noalias() = m_gradient * pressure;
+    Eigen::VectorXd pressure;
+    if (m_blockRows) {
+      // By rows (the sums of Eigen's column products, in the same order: bitwise the same).
+      const int* outer = m_gradient.outerIndexPtr();  // K_pv's rows = K_vp's columns
+      const int* inner = m_gradient.innerIndexPtr();
+      const double* values = m_divergenceRowValues.data();
+      for (Eigen::Index i = 0; i < np; ++i) {
+        double sum = rp(i);
+        for (int q = outer[i]; q < outer[i + 1]; ++q) sum += values[q] * -velocity(inner[q]);
+        rp(i) = sum;
+      }
+      pressure = -m_cholesky.solve(rp);
+      m_workGradient.resize(nv);
+      const int* gOuter = m_divergence.outerIndexPtr();  // K_vp's rows = K_pv's columns
+      const int* gInner = m_divergence.innerIndexPtr();
+      const double* gValues = m_gradientRowValues.data();
+      for (Eigen::Index i = 0; i < nv; ++i) {
+        double sum = 0;
+        for (int q = gOuter[i]; q < gOuter[i + 1]; ++q) sum += gValues[q] * pressure(gInner[q]);
+        m_workGradient(i) = sum;
+      }
+    } else {
+      rp.noalias() -= m_divergence * velocity;
+      pressure = -m_cholesky.solve(rp);
+      // 3. Velocity correction by the pressure gradient.
+      m_workGradient.noalias() = m_gradient * pressure;
+    }
     velocity -= m_inverseDiagonal.cwiseProduct(m_workGradient);
     for (Eigen::Index i = 0; i < np; ++i) y(m_pressure[i]) = pressure(i);
   }

@@ -125,6 +125,11 @@ class PressureSplit {
   std::vector<double> m_rowValues;
   bool m_rowProduct = false;  ///< false if K's pattern was not structurally symmetric: Eigen's product instead
   void buildRowPermutation(const SparseMatrix& K);
+  /// The same for the split's off-diagonal blocks: K_pv by rows on K_vp's pattern and K_vp by rows on K_pv's.
+  std::vector<int> m_divergenceByRow, m_gradientByRow;
+  std::vector<double> m_divergenceRowValues, m_gradientRowValues;
+  bool m_blockRows = false;
+  void buildBlockRowPermutations();
   void multiply(const SparseMatrix& K, const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
   void applyInto(const Eigen::VectorXd& r, Eigen::VectorXd& y) const;
   int bicgstab(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen::VectorXd& u, double tolerance,

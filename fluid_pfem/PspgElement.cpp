@@ -30,40 +30,52 @@ double pspgTau(double dt, double speed, double h, double density, double viscosi
 
 ElementSystem pspgElementSystem(const TriangleGeometry& g, const ElementParameters& params,
                                 const std::array<Vec2, 3>& vPrevious) {
+  // Written out entry by entry: the operations (and their order) of the textbook form
+  //   K_visc = A B^T diag(2 mu, 2 mu, mu) B   (B the 3 x 6 strain-rate operator),
+  //   M = rho A / 3 / dt (lumped), G_(ai),b = A / 3 dN_a/dx_i, PSPG tau / dt A / 3 dN_b/dx_i and tau / rho A gradN gradN^T,
+  // with B's zeros left out (docs/fluid.md "PSPG element").
   const double A = g.area, rho = params.density, mu = params.viscosity, dt = params.dt, tau = params.tau;
   ElementSystem s;
-  s.matrix.setZero();
-  s.rhs.setZero();
-
-  // Strain-rate operator B (3 x 6): eps = (dvx/dx, dvy/dy, dvx/dy + dvy/dx).
-  Eigen::Matrix<double, 3, 6> B = Eigen::Matrix<double, 3, 6>::Zero();
+  double gx[3], gy[3];
   for (int a = 0; a < 3; ++a) {
-    B(0, 2 * a) = g.gradN(a, 0);
-    B(1, 2 * a + 1) = g.gradN(a, 1);
-    B(2, 2 * a) = g.gradN(a, 1);
-    B(2, 2 * a + 1) = g.gradN(a, 0);
+    gx[a] = g.gradN(a, 0);
+    gy[a] = g.gradN(a, 1);
   }
-  const Eigen::Vector3d D(2 * mu, 2 * mu, mu);
-  s.matrix.topLeftCorner<6, 6>() = A * B.transpose() * D.asDiagonal() * B;
-
+  const double twoMu = 2 * mu;
   const double lumped = rho * A / 3 / dt;
+  auto& m = s.matrix;
+  for (int a = 0; a < 3; ++a) {
+    const double xx = A * gx[a] * twoMu, yy = A * gy[a] * twoMu;  // (A B^T D) at (x of a, eps_xx), (y of a, eps_yy)
+    const double xs = A * gy[a] * mu, ys = A * gx[a] * mu;         // ... at (x of a, eps_xy), (y of a, eps_xy)
+    for (int b = 0; b < 3; ++b) {
+      m(2 * a, 2 * b) = xx * gx[b] + xs * gy[b];
+      m(2 * a, 2 * b + 1) = xs * gx[b];
+      m(2 * a + 1, 2 * b) = ys * gy[b];
+      m(2 * a + 1, 2 * b + 1) = yy * gy[b] + ys * gx[b];
+    }
+  }
+  const double pspgDt = tau / dt * A / 3;
+  for (int b = 0; b < 3; ++b) s.rhs(6 + b) = 0;
   for (int a = 0; a < 3; ++a) {
     for (int i = 0; i < 2; ++i) {
       const int r = 2 * a + i;
-      s.matrix(r, r) += lumped;
-      s.rhs(r) += lumped * vPrevious[a][i] + rho * params.gravity[i] * A / 3;
+      const double* gradN = i == 0 ? gx : gy;
+      m(r, r) += lumped;
+      s.rhs(r) = lumped * vPrevious[a][i] + rho * params.gravity[i] * A / 3;
+      const double gradient = A / 3 * gradN[a];  // G_(ai),b = int N_b dN_a/dx_i
       for (int b = 0; b < 3; ++b) {
-        const double gradient = A / 3 * g.gradN(a, i);  // G_(ai),b = int N_b dN_a/dx_i
-        s.matrix(r, 6 + b) -= gradient;
-        s.matrix(6 + b, r) -= gradient;                  // divergence: transpose of G
-        s.matrix(6 + b, r) -= tau / dt * A / 3 * g.gradN(b, i);
-        s.rhs(6 + b) -= tau / dt * A / 3 * g.gradN(b, i) * vPrevious[a][i];
+        m(r, 6 + b) = -gradient;
+        const double stabilization = pspgDt * gradN[b];
+        m(6 + b, r) = -gradient - stabilization;  // divergence (transpose of G) and PSPG tau/dt
+        s.rhs(6 + b) -= stabilization * vPrevious[a][i];
       }
     }
   }
+  const double pspgLaplacian = tau / rho * A;
+  const double pspgGravity = tau * A;
   for (int b = 0; b < 3; ++b) {
-    for (int c = 0; c < 3; ++c) s.matrix(6 + b, 6 + c) -= tau / rho * A * g.gradN.row(b).dot(g.gradN.row(c));
-    s.rhs(6 + b) -= tau * A * (g.gradN(b, 0) * params.gravity.x() + g.gradN(b, 1) * params.gravity.y());
+    for (int c = 0; c < 3; ++c) m(6 + b, 6 + c) = -(pspgLaplacian * (gx[b] * gx[c] + gy[b] * gy[c]));
+    s.rhs(6 + b) -= pspgGravity * (gx[b] * params.gravity.x() + gy[b] * params.gravity.y());
   }
   return s;
 }
