@@ -64,11 +64,18 @@ bool PressureSplit::setup(const SparseMatrix& K, const std::vector<char>& isPres
   int* blockOuter[4] = {nullptr, m_gradient.outerIndexPtr(), m_divergence.outerIndexPtr(),
                         m_laplacian.outerIndexPtr()};
   int fill[4] = {0, 0, 0, 0};
+  std::vector<int> fromK[4];  // per block entry: its position in K's storage
+  fromK[1].resize(counts[1]);
+  fromK[2].resize(counts[2]);
+  fromK[3].resize(counts[3]);
   for (int c = 0; c < n; ++c) {
     const int column = kind[c] ? 1 : 0;
     for (int k = outer[c]; k < outer[c + 1]; ++k) {
       const int block = (kind[inner[k]] ? 2 : 0) + column;
-      if (block != 0) blockInner[block][fill[block]++] = local[inner[k]];
+      if (block != 0) {
+        fromK[block][fill[block]] = k;
+        blockInner[block][fill[block]++] = local[inner[k]];
+      }
     }
     // Close the column of the blocks whose columns are of c's kind.
     if (column) {
@@ -79,14 +86,18 @@ bool PressureSplit::setup(const SparseMatrix& K, const std::vector<char>& isPres
     }
   }
 
-  buildRowPermutation(K);
-  buildBlockRowPermutations();
+  // Row products (multiply(), applyInto()): K on its own pattern (structurally symmetric), K_pv on K_vp's pattern
+  // and K_vp on K_pv's (each other's transposes), all gathered from K's values.
+  m_rowProduct = K.isCompressed() && K.rows() == K.cols() &&
+                 m_rowK.build(K, outer, inner, std::vector<int>()) &&
+                 m_rowDivergence.build(m_divergence, m_gradient.outerIndexPtr(), m_gradient.innerIndexPtr(), fromK[2]) &&
+                 m_rowGradient.build(m_gradient, m_divergence.outerIndexPtr(), m_divergence.innerIndexPtr(), fromK[1]);
   if (!m_hasPressure) return true;
   if (predictorDiagonal) {
     // The Schur complement of the lumped-inertia system, P = G^T A_d^-1 G + S (G = -K_vp, S = -K_pp symmetrized):
     // exact for an inviscid step (A = A_d) with D = G^T, and at a weak free surface it holds the boundary part of
     // the pressure gradient that the compact Laplacian misses. Values of K's blocks as they are now.
-    splitBlocks(K, *predictorDiagonal);
+    splitBlocks(K, *predictorDiagonal, true);
     SparseMatrix pp = m_laplacian;  // the pp pattern; its values: -K_pp
     const double* kValues = K.valuePtr();
     double* ppValues = pp.valuePtr();
@@ -192,7 +203,23 @@ bool PressureSplit::factorizeLaplacian(double* analysisSeconds, double* factorSe
   return m_cholesky.info() == Eigen::Success;
 }
 
-void PressureSplit::splitBlocks(const SparseMatrix& K, const Eigen::VectorXd& predictorDiagonal) {
+void PressureSplit::splitBlocks(const SparseMatrix& K, const Eigen::VectorXd& predictorDiagonal, bool columns) {
+  if (m_rowProduct) {
+    m_rowK.gather(K.valuePtr());
+    m_rowDivergence.gather(K.valuePtr());
+    m_rowGradient.gather(K.valuePtr());
+  }
+  m_columnBlocks = columns || !m_rowProduct;
+  if (m_columnBlocks) copyColumnBlocks(K);
+  const Eigen::Index nv = static_cast<Eigen::Index>(m_velocity.size());
+  m_inverseDiagonal.resize(nv);
+  for (Eigen::Index i = 0; i < nv; ++i) {
+    const double d = predictorDiagonal(m_velocity[i]);
+    m_inverseDiagonal(i) = d != 0 ? 1 / d : 0.0;
+  }
+}
+
+void PressureSplit::copyColumnBlocks(const SparseMatrix& K) {
   // The same pass over K as setup()'s: each block's values come in the order of its compressed storage.
   const int n = static_cast<int>(K.cols());
   const int* outer = K.outerIndexPtr();
@@ -210,140 +237,99 @@ void PressureSplit::splitBlocks(const SparseMatrix& K, const Eigen::VectorXd& pr
         if (kind[inner[k]]) *divergence++ = values[k];
     }
   }
-  if (m_blockRows) {
-    const double* d = m_divergence.valuePtr();
-    for (std::size_t q = 0; q < m_divergenceByRow.size(); ++q) m_divergenceRowValues[q] = d[m_divergenceByRow[q]];
-    const double* g = m_gradient.valuePtr();
-    for (std::size_t q = 0; q < m_gradientByRow.size(); ++q) m_gradientRowValues[q] = g[m_gradientByRow[q]];
-  }
-  const Eigen::Index nv = static_cast<Eigen::Index>(m_velocity.size());
-  m_inverseDiagonal.resize(nv);
-  for (Eigen::Index i = 0; i < nv; ++i) {
-    const double d = predictorDiagonal(m_velocity[i]);
-    m_inverseDiagonal(i) = d != 0 ? 1 / d : 0.0;
-  }
 }
 
-void PressureSplit::buildRowPermutation(const SparseMatrix& K) {
-  // Walking the columns j in increasing order, the entries (i, j) reach row i in increasing j: the next free slot
-  // of row i (whose column indices are column i's row indices, sorted) must hold column j, or the pattern is not
-  // structurally symmetric.
-  const int n = static_cast<int>(K.cols());
-  const int* outer = K.outerIndexPtr();
-  const int* inner = K.innerIndexPtr();
-  m_rowProduct = K.isCompressed() && K.rows() == K.cols();
-  std::vector<int> byRow(m_rowProduct ? K.nonZeros() : 0, -1);
-  std::vector<int> cursor(outer, outer + (m_rowProduct ? n : 0));
-  for (int j = 0; j < n && m_rowProduct; ++j)
-    for (int k = outer[j]; k < outer[j + 1]; ++k) {
-      const int i = inner[k];
-      const int q = cursor[i]++;
-      if (q >= outer[i + 1] || inner[q] != j) {
-        m_rowProduct = false;
-        break;
-      }
-      byRow[q] = k;
-    }
-  m_rowGroups.clear();
-  m_rowPermutation.clear();
-  if (m_rowProduct) {
-    // Groups of up to three consecutive rows with the same columns (a node's unknowns: K's node-block pattern),
-    // their values interleaved by column, so that one load of x serves the whole group.
-    m_rowPermutation.resize(byRow.size());
-    for (int i = 0; i < n;) {
-      const int length = outer[i + 1] - outer[i];
-      int size = 1;
-      while (size < 3 && i + size < n && outer[i + size + 1] - outer[i + size] == length &&
-             std::equal(inner + outer[i], inner + outer[i + 1], inner + outer[i + size]))
-        ++size;
-      m_rowGroups.push_back(i);
-      for (int r = 0; r < size; ++r)
-        for (int q = 0; q < length; ++q) m_rowPermutation[outer[i] + q * size + r] = byRow[outer[i + r] + q];
-      i += size;
-    }
-    m_rowGroups.push_back(n);
-  }
-  m_rowValues.resize(m_rowPermutation.size());
-}
-
-void PressureSplit::multiply(const SparseMatrix& K, const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
-  if (!m_rowProduct || m_rowValues.size() != static_cast<std::size_t>(K.nonZeros())) {
-    y.noalias() = K * x;
-    return;
-  }
-  const Eigen::Index n = K.rows();
-  y.resize(n);
-  const int* outer = K.outerIndexPtr();
-  const int* inner = K.innerIndexPtr();
-  const double* xs = x.data();
-  double* ys = y.data();
-  // Each row's sum runs over its columns in increasing order from 0, as in Eigen's column product: bitwise the same.
-  for (std::size_t g = 0; g + 1 < m_rowGroups.size(); ++g) {
-    const int i = m_rowGroups[g], size = m_rowGroups[g + 1] - i;
-    const int* columns = inner + outer[i];
-    const int length = outer[i + 1] - outer[i];
-    const double* v = m_rowValues.data() + outer[i];
-    if (size == 3) {
-      double s0 = 0, s1 = 0, s2 = 0;
-      for (int q = 0; q < length; ++q, v += 3) {
-        const double xq = xs[columns[q]];
-        s0 += v[0] * xq;
-        s1 += v[1] * xq;
-        s2 += v[2] * xq;
-      }
-      ys[i] = s0;
-      ys[i + 1] = s1;
-      ys[i + 2] = s2;
-    } else if (size == 2) {
-      double s0 = 0, s1 = 0;
-      for (int q = 0; q < length; ++q, v += 2) {
-        const double xq = xs[columns[q]];
-        s0 += v[0] * xq;
-        s1 += v[1] * xq;
-      }
-      ys[i] = s0;
-      ys[i + 1] = s1;
-    } else {
-      double s0 = 0;
-      for (int q = 0; q < length; ++q) s0 += v[q] * xs[columns[q]];
-      ys[i] = s0;
-    }
-  }
-}
-
-namespace {
-
-/// For a compressed-column matrix M (rows x cols) and the compressed-column pattern (outer, inner) of a matrix with
-/// M's transposed pattern (its column i = M's row i): position in M's storage of each entry of that pattern (M read
-/// by rows). False if the pattern is not M's transposed one.
-bool transposedPositions(const Eigen::SparseMatrix<double>& M, const int* outer, const int* inner,
-                         std::vector<int>& positions) {
+bool RowOperator::build(const Eigen::SparseMatrix<double>& M, const int* outer, const int* inner,
+                        const std::vector<int>& source) {
+  // (outer, inner) must be M's transposed pattern: walking M's columns j in increasing order, the entries (i, j)
+  // reach row i in increasing j, so the next free place of row i must hold column j.
+  const int rows = static_cast<int>(M.rows());
   const int* mOuter = M.outerIndexPtr();
   const int* mInner = M.innerIndexPtr();
-  positions.assign(M.nonZeros(), -1);
-  if (outer[M.rows()] != M.nonZeros()) return false;
-  std::vector<int> cursor(outer, outer + M.rows());
+  m_outer = outer;
+  m_inner = inner;
+  m_groups.clear();
+  m_positions.clear();
+  m_values.clear();
+  if (!M.isCompressed() || outer[rows] != M.nonZeros()) return false;
+  std::vector<int> byRow(M.nonZeros(), -1);
+  std::vector<int> cursor(outer, outer + rows);
   for (Eigen::Index j = 0; j < M.cols(); ++j)
     for (int k = mOuter[j]; k < mOuter[j + 1]; ++k) {
       const int i = mInner[k];
       const int q = cursor[i]++;
       if (q >= outer[i + 1] || inner[q] != j) return false;
-      positions[q] = k;
+      byRow[q] = source.empty() ? k : source[k];
     }
+  // Groups of up to three consecutive rows with the same columns (a node's unknowns), values interleaved by column.
+  m_positions.resize(byRow.size());
+  for (int i = 0; i < rows;) {
+    const int length = outer[i + 1] - outer[i];
+    int size = 1;
+    while (size < 3 && i + size < rows && outer[i + size + 1] - outer[i + size] == length &&
+           std::equal(inner + outer[i], inner + outer[i + 1], inner + outer[i + size]))
+      ++size;
+    m_groups.push_back(i);
+    for (int r = 0; r < size; ++r)
+      for (int q = 0; q < length; ++q) m_positions[outer[i] + q * size + r] = byRow[outer[i + r] + q];
+    i += size;
+  }
+  m_groups.push_back(rows);
+  m_values.resize(m_positions.size());
   return true;
 }
 
-}  // namespace
+void RowOperator::gather(const double* source) {
+  for (std::size_t q = 0; q < m_positions.size(); ++q) m_values[q] = source[m_positions[q]];
+}
 
-void PressureSplit::buildBlockRowPermutations() {
-  // K_pv's rows have the columns of K_vp's columns and conversely (K's pattern is structurally symmetric).
-  m_blockRows = m_rowProduct && m_gradient.isCompressed() && m_divergence.isCompressed() &&
-                transposedPositions(m_divergence, m_gradient.outerIndexPtr(), m_gradient.innerIndexPtr(),
-                                    m_divergenceByRow) &&
-                transposedPositions(m_gradient, m_divergence.outerIndexPtr(), m_divergence.innerIndexPtr(),
-                                    m_gradientByRow);
-  m_divergenceRowValues.resize(m_blockRows ? m_divergenceByRow.size() : 0);
-  m_gradientRowValues.resize(m_blockRows ? m_gradientByRow.size() : 0);
+template <bool Negate>
+void RowOperator::accumulate(const double* x, double* y) const {
+  // Row i's sum starts from y_i and runs over its columns in increasing order: the sums of Eigen's column product
+  // (y += M x, or y -= M x as y + M (-x)), term by term, so bitwise the same.
+  const double* v = m_values.data();
+  for (std::size_t g = 0; g + 1 < m_groups.size(); ++g) {
+    const int i = m_groups[g], size = m_groups[g + 1] - i;
+    const int* columns = m_inner + m_outer[i];
+    const int length = m_outer[i + 1] - m_outer[i];
+    if (size == 3) {
+      double s0 = y[i], s1 = y[i + 1], s2 = y[i + 2];
+      for (int q = 0; q < length; ++q, v += 3) {
+        const double xq = Negate ? -x[columns[q]] : x[columns[q]];
+        s0 += v[0] * xq;
+        s1 += v[1] * xq;
+        s2 += v[2] * xq;
+      }
+      y[i] = s0;
+      y[i + 1] = s1;
+      y[i + 2] = s2;
+    } else if (size == 2) {
+      double s0 = y[i], s1 = y[i + 1];
+      for (int q = 0; q < length; ++q, v += 2) {
+        const double xq = Negate ? -x[columns[q]] : x[columns[q]];
+        s0 += v[0] * xq;
+        s1 += v[1] * xq;
+      }
+      y[i] = s0;
+      y[i + 1] = s1;
+    } else {
+      double s0 = y[i];
+      for (int q = 0; q < length; ++q, ++v) s0 += v[0] * (Negate ? -x[columns[q]] : x[columns[q]]);
+      y[i] = s0;
+    }
+  }
+}
+
+template void RowOperator::accumulate<false>(const double*, double*) const;
+template void RowOperator::accumulate<true>(const double*, double*) const;
+
+void PressureSplit::multiply(const SparseMatrix& K, const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
+  if (!m_rowProduct || m_rowK.size() != static_cast<std::size_t>(K.nonZeros())) {
+    y.noalias() = K * x;
+    return;
+  }
+  y.setZero(K.rows());
+  m_rowK.accumulate<false>(x.data(), y.data());
 }
 
 Eigen::VectorXd PressureSplit::apply(const Eigen::VectorXd& r) const {
@@ -365,26 +351,12 @@ void PressureSplit::applyInto(const Eigen::VectorXd& r, Eigen::VectorXd& y) cons
     rp.resize(np);
     for (Eigen::Index i = 0; i < np; ++i) rp(i) = r(m_pressure[i]);
     Eigen::VectorXd pressure;
-    if (m_blockRows) {
+    if (m_rowProduct) {
       // By rows (the sums of Eigen's column products, in the same order: bitwise the same).
-      const int* outer = m_gradient.outerIndexPtr();  // K_pv's rows = K_vp's columns
-      const int* inner = m_gradient.innerIndexPtr();
-      const double* values = m_divergenceRowValues.data();
-      for (Eigen::Index i = 0; i < np; ++i) {
-        double sum = rp(i);
-        for (int q = outer[i]; q < outer[i + 1]; ++q) sum += values[q] * -velocity(inner[q]);
-        rp(i) = sum;
-      }
+      m_rowDivergence.accumulate<true>(velocity.data(), rp.data());
       pressure = -m_cholesky.solve(rp);
-      m_workGradient.resize(nv);
-      const int* gOuter = m_divergence.outerIndexPtr();  // K_vp's rows = K_pv's columns
-      const int* gInner = m_divergence.innerIndexPtr();
-      const double* gValues = m_gradientRowValues.data();
-      for (Eigen::Index i = 0; i < nv; ++i) {
-        double sum = 0;
-        for (int q = gOuter[i]; q < gOuter[i + 1]; ++q) sum += gValues[q] * pressure(gInner[q]);
-        m_workGradient(i) = sum;
-      }
+      m_workGradient.setZero(nv);
+      m_rowGradient.accumulate<false>(pressure.data(), m_workGradient.data());
     } else {
       rp.noalias() -= m_divergence * velocity;
       pressure = -m_cholesky.solve(rp);
@@ -400,9 +372,7 @@ void PressureSplit::applyInto(const Eigen::VectorXd& r, Eigen::VectorXd& y) cons
 int PressureSplit::solve(const SparseMatrix& K, const Eigen::VectorXd& b, const Eigen::VectorXd& predictorDiagonal,
                          Eigen::VectorXd& u, double tolerance, int maxIterations, double continuityScale,
                          Krylov krylov) {
-  splitBlocks(K, predictorDiagonal);
-  const double* kValues = K.valuePtr();
-  for (std::size_t q = 0; q < m_rowPermutation.size(); ++q) m_rowValues[q] = kValues[m_rowPermutation[q]];
+  splitBlocks(K, predictorDiagonal, false);
   const Eigen::Index n = b.size();
   m_weight.setOnes(n);
   for (std::size_t i = 0; i < m_pressure.size(); ++i) m_weight(m_pressure[i]) = continuityScale;

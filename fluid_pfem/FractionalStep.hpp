@@ -43,6 +43,29 @@ struct ThreadCpuClock {
   }
 };
 
+/// A sparse matrix M read by rows for products, without a copy of its pattern: (outer, inner) is the compressed
+/// pattern of a matrix with M's transposed pattern (its column i = M's row i), owned elsewhere and kept while M's
+/// pattern is. Consecutive rows with the same columns (a node's two or three unknowns) form a group whose values
+/// are interleaved by column: one load of x per group and column, and independent sums for the rows.
+class RowOperator {
+ public:
+  /// From M's pattern; `source` (optional, per entry of M's storage) maps M's entries to positions in the array
+  /// gather() will read (default: M's own value array). False if (outer, inner) is not M's transposed pattern.
+  bool build(const Eigen::SparseMatrix<double>& M, const int* outer, const int* inner, const std::vector<int>& source);
+  void gather(const double* source);
+  /// y += M x (Negate: y -= M x), each row's sum in increasing column order.
+  template <bool Negate>
+  void accumulate(const double* x, double* y) const;
+  std::size_t size() const { return m_values.size(); }
+
+ private:
+  const int* m_outer = nullptr;
+  const int* m_inner = nullptr;
+  std::vector<int> m_groups;     ///< first row of each group, then the row count
+  std::vector<int> m_positions;  ///< per stored value: where gather() reads it
+  std::vector<double> m_values;
+};
+
 class PressureSplit {
  public:
   using SparseMatrix = Eigen::SparseMatrix<double>;
@@ -95,8 +118,9 @@ class PressureSplit {
   /// Analyze (when the pattern changed) and factorize m_laplacian; false if CHOLMOD fails.
   bool factorizeLaplacian(double* analysisSeconds, double* factorSeconds);
 
-  /// Copy the values of K's off-diagonal blocks and the inverse predictor diagonal (every Picard iteration).
-  void splitBlocks(const SparseMatrix& K, const Eigen::VectorXd& predictorDiagonal);
+  /// Gather the row operators' values and the inverse predictor diagonal (every Picard iteration); with `columns`
+  /// (or without row operators) also the compressed-column blocks m_gradient, m_divergence.
+  void splitBlocks(const SparseMatrix& K, const Eigen::VectorXd& predictorDiagonal, bool columns);
 
   std::vector<int> m_velocity;  ///< global index of each velocity unknown
   std::vector<int> m_pressure;  ///< global index of each pressure unknown
@@ -113,23 +137,12 @@ class PressureSplit {
   int m_analyses = 0;
   std::vector<int> m_analyzedOuter, m_analyzedInner;  ///< pattern of the last analysis
   mutable Eigen::VectorXd m_workVelocity, m_workPressure, m_workGradient;
-  /// K by rows, for the Krylov products: K's pattern is structurally symmetric (node blocks), so its compressed rows
-  /// have the same outer/inner arrays as its columns. Rows with the same columns (a node's two or three unknowns)
-  /// form a group (m_rowGroups: first row of each, then K.rows()) whose values are stored interleaved by column;
-  /// m_rowPermutation[q] is the position in K's column storage of the value at q (built once per step in setup()),
-  /// m_rowValues the values (gathered every solve). A row product gathers x instead of scattering into y, one load
-  /// of x per group: the same sums in the same order (column index ascending), so the iterates are bitwise those of
-  /// Eigen's column product.
-  std::vector<int> m_rowGroups;
-  std::vector<int> m_rowPermutation;
-  std::vector<double> m_rowValues;
-  bool m_rowProduct = false;  ///< false if K's pattern was not structurally symmetric: Eigen's product instead
-  void buildRowPermutation(const SparseMatrix& K);
-  /// The same for the split's off-diagonal blocks: K_pv by rows on K_vp's pattern and K_vp by rows on K_pv's.
-  std::vector<int> m_divergenceByRow, m_gradientByRow;
-  std::vector<double> m_divergenceRowValues, m_gradientRowValues;
-  bool m_blockRows = false;
-  void buildBlockRowPermutations();
+  /// K and its off-diagonal blocks by rows (RowOperator), gathered from K's values every solve; false if a pattern
+  /// was not as expected (Eigen's column products instead).
+  RowOperator m_rowK, m_rowDivergence, m_rowGradient;
+  bool m_rowProduct = false;
+  bool m_columnBlocks = true;  ///< m_gradient / m_divergence hold this solve's values (the column fallback)
+  void copyColumnBlocks(const SparseMatrix& K);
   void multiply(const SparseMatrix& K, const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
   void applyInto(const Eigen::VectorXd& r, Eigen::VectorXd& y) const;
   int bicgstab(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen::VectorXd& u, double tolerance,

@@ -369,3 +369,90 @@ TEST(FractionalStep, FailuresAreReportedAndTheStateKept) {
   settings.picardTolerance = 1e-14;
   EXPECT_EQ(solver.step(particles, mesh, {{1000, 1e-3}}, settings, 1e-2).status, SolveStatus::NotConverged);
 }
+
+TEST(FractionalStep, RowProductsAreBitwiseEigensColumnProducts) {
+  // A node-block pattern (nodes with 3, 2 or 1 unknowns, coupled to their neighbours on a ring and to a hub), random
+  // values: RowOperator's y += M x and y -= M x equal Eigen's column products to the last bit (same sums, same
+  // order), which keeps the fractional step's iterates independent of the product used. Its transposed-pattern
+  // build also serves a rectangular block (the rows of a node's velocity unknowns against pressure columns).
+  const int nodes = 40;
+  std::vector<int> first(nodes + 1, 0), count(nodes);
+  for (int a = 0; a < nodes; ++a) {
+    count[a] = a % 7 == 0 ? 1 : (a % 5 == 0 ? 2 : 3);
+    first[a + 1] = first[a] + count[a];
+  }
+  const int n = first[nodes];
+  std::vector<Eigen::Triplet<double>> triplets;
+  unsigned seed = 12345;
+  auto random = [&seed]() {
+    seed = seed * 1103515245u + 12345u;
+    return (static_cast<double>((seed >> 8) & 0xffff) - 32768.0) / 3276.8 + 1e-3;
+  };
+  auto couple = [&](int a, int b) {
+    for (int i = 0; i < count[a]; ++i)
+      for (int j = 0; j < count[b]; ++j) triplets.emplace_back(first[a] + i, first[b] + j, random());
+  };
+  for (int a = 0; a < nodes; ++a) {
+    couple(a, a);
+    couple(a, (a + 1) % nodes);
+    couple((a + 1) % nodes, a);
+    if (a != 0) {
+      couple(a, 0);
+      couple(0, a);
+    }
+  }
+  Eigen::SparseMatrix<double> K(n, n);
+  K.setFromTriplets(triplets.begin(), triplets.end());
+  K.makeCompressed();
+  Eigen::VectorXd x(n), y0(n);
+  for (int i = 0; i < n; ++i) {
+    x(i) = std::sin(0.7 * i + 0.3) * std::exp(0.01 * i);
+    y0(i) = std::cos(1.3 * i);
+  }
+  RowOperator rows;
+  ASSERT_TRUE(rows.build(K, K.outerIndexPtr(), K.innerIndexPtr(), {}));
+  rows.gather(K.valuePtr());
+  Eigen::VectorXd expected = Eigen::VectorXd::Zero(n), y = Eigen::VectorXd::Zero(n);
+  expected.noalias() = K * x;
+  rows.accumulate<false>(x.data(), y.data());
+  for (int i = 0; i < n; ++i) EXPECT_EQ(y(i), expected(i)) << i;
+  expected = y0;
+  expected.noalias() -= K * x;
+  y = y0;
+  rows.accumulate<true>(x.data(), y.data());
+  for (int i = 0; i < n; ++i) EXPECT_EQ(y(i), expected(i)) << i;
+
+  // Rectangular: M = K's rows of the first two unknowns of each node against its third ones.
+  std::vector<int> rowOf(n, -1), columnOf(n, -1);
+  int mr = 0, mc = 0;
+  for (int a = 0; a < nodes; ++a)
+    for (int i = 0; i < count[a]; ++i) (i < 2 ? rowOf[first[a] + i] = mr++ : columnOf[first[a] + i] = mc++);
+  std::vector<Eigen::Triplet<double>> block, blockT;
+  for (int j = 0; j < n; ++j)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(K, j); it; ++it)
+      if (rowOf[it.row()] >= 0 && columnOf[j] >= 0) {
+        block.emplace_back(rowOf[it.row()], columnOf[j], it.value());
+        blockT.emplace_back(columnOf[j], rowOf[it.row()], 1.0);
+      }
+  Eigen::SparseMatrix<double> M(mr, mc), pattern(mc, mr);
+  M.setFromTriplets(block.begin(), block.end());
+  pattern.setFromTriplets(blockT.begin(), blockT.end());
+  M.makeCompressed();
+  pattern.makeCompressed();
+  RowOperator rectangular;
+  ASSERT_TRUE(rectangular.build(M, pattern.outerIndexPtr(), pattern.innerIndexPtr(), {}));
+  rectangular.gather(M.valuePtr());
+  const Eigen::VectorXd xc = x.head(mc);
+  Eigen::VectorXd expectedM = Eigen::VectorXd::Zero(mr), yM = Eigen::VectorXd::Zero(mr);
+  expectedM.noalias() = M * xc;
+  rectangular.accumulate<false>(xc.data(), yM.data());
+  for (int i = 0; i < mr; ++i) EXPECT_EQ(yM(i), expectedM(i)) << i;
+  // A pattern that is not the transposed one is refused (the split then uses Eigen's products): K with one entry
+  // whose mirror is missing, read on its own pattern.
+  triplets.emplace_back(first[10], first[20], 1.0);  // nodes 10 and 20 are not neighbours
+  Eigen::SparseMatrix<double> unsymmetric(n, n);
+  unsymmetric.setFromTriplets(triplets.begin(), triplets.end());
+  unsymmetric.makeCompressed();
+  RowOperator refused;
+  EXPECT_FALSE(refused.build(unsymmetric, unsymmetric.outerIndexPtr(), unsymmetric.innerIndexPtr(), {}));
+}
