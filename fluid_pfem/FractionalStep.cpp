@@ -283,17 +283,17 @@ void RowOperator::gather(const double* source) {
   for (std::size_t q = 0; q < m_positions.size(); ++q) m_values[q] = source[m_positions[q]];
 }
 
-template <bool Negate>
+template <bool Negate, bool Assign>
 void RowOperator::accumulate(const double* x, double* y) const {
-  // Row i's sum starts from y_i and runs over its columns in increasing order: the sums of Eigen's column product
-  // (y += M x, or y -= M x as y + M (-x)), term by term, so bitwise the same.
+  // Row i's sum starts from y_i (Assign: from 0) and runs over its columns in increasing order: the sums of Eigen's
+  // column product (y = M x, y += M x, or y -= M x as y + M (-x)), term by term, so bitwise the same.
   const double* v = m_values.data();
   for (std::size_t g = 0; g + 1 < m_groups.size(); ++g) {
     const int i = m_groups[g], size = m_groups[g + 1] - i;
     const int* columns = m_inner + m_outer[i];
     const int length = m_outer[i + 1] - m_outer[i];
     if (size == 3) {
-      double s0 = y[i], s1 = y[i + 1], s2 = y[i + 2];
+      double s0 = Assign ? 0.0 : y[i], s1 = Assign ? 0.0 : y[i + 1], s2 = Assign ? 0.0 : y[i + 2];
       for (int q = 0; q < length; ++q, v += 3) {
         const double xq = Negate ? -x[columns[q]] : x[columns[q]];
         s0 += v[0] * xq;
@@ -304,7 +304,7 @@ void RowOperator::accumulate(const double* x, double* y) const {
       y[i + 1] = s1;
       y[i + 2] = s2;
     } else if (size == 2) {
-      double s0 = y[i], s1 = y[i + 1];
+      double s0 = Assign ? 0.0 : y[i], s1 = Assign ? 0.0 : y[i + 1];
       for (int q = 0; q < length; ++q, v += 2) {
         const double xq = Negate ? -x[columns[q]] : x[columns[q]];
         s0 += v[0] * xq;
@@ -313,23 +313,24 @@ void RowOperator::accumulate(const double* x, double* y) const {
       y[i] = s0;
       y[i + 1] = s1;
     } else {
-      double s0 = y[i];
+      double s0 = Assign ? 0.0 : y[i];
       for (int q = 0; q < length; ++q, ++v) s0 += v[0] * (Negate ? -x[columns[q]] : x[columns[q]]);
       y[i] = s0;
     }
   }
 }
 
-template void RowOperator::accumulate<false>(const double*, double*) const;
-template void RowOperator::accumulate<true>(const double*, double*) const;
+template void RowOperator::accumulate<false, false>(const double*, double*) const;
+template void RowOperator::accumulate<true, false>(const double*, double*) const;
+template void RowOperator::accumulate<false, true>(const double*, double*) const;
 
 void PressureSplit::multiply(const SparseMatrix& K, const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
   if (!m_rowProduct || m_rowK.size() != static_cast<std::size_t>(K.nonZeros())) {
     y.noalias() = K * x;
     return;
   }
-  y.setZero(K.rows());
-  m_rowK.accumulate<false>(x.data(), y.data());
+  y.resize(K.rows());
+  m_rowK.accumulate<false, true>(x.data(), y.data());
 }
 
 Eigen::VectorXd PressureSplit::apply(const Eigen::VectorXd& r) const {
@@ -353,10 +354,10 @@ void PressureSplit::applyInto(const Eigen::VectorXd& r, Eigen::VectorXd& y) cons
     Eigen::VectorXd pressure;
     if (m_rowProduct) {
       // By rows (the sums of Eigen's column products, in the same order: bitwise the same).
-      m_rowDivergence.accumulate<true>(velocity.data(), rp.data());
+      m_rowDivergence.accumulate<true, false>(velocity.data(), rp.data());
       pressure = -m_cholesky.solve(rp);
-      m_workGradient.setZero(nv);
-      m_rowGradient.accumulate<false>(pressure.data(), m_workGradient.data());
+      m_workGradient.resize(nv);
+      m_rowGradient.accumulate<false, true>(pressure.data(), m_workGradient.data());
     } else {
       rp.noalias() -= m_divergence * velocity;
       pressure = -m_cholesky.solve(rp);

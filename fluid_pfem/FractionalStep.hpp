@@ -53,8 +53,8 @@ class RowOperator {
   /// gather() will read (default: M's own value array). False if (outer, inner) is not M's transposed pattern.
   bool build(const Eigen::SparseMatrix<double>& M, const int* outer, const int* inner, const std::vector<int>& source);
   void gather(const double* source);
-  /// y += M x (Negate: y -= M x), each row's sum in increasing column order.
-  template <bool Negate>
+  /// y += M x (Negate: y -= M x; Assign: y = M x, y's values unread), each row's sum in increasing column order.
+  template <bool Negate, bool Assign>
   void accumulate(const double* x, double* y) const;
   std::size_t size() const { return m_values.size(); }
 

@@ -414,12 +414,12 @@ TEST(FractionalStep, RowProductsAreBitwiseEigensColumnProducts) {
   rows.gather(K.valuePtr());
   Eigen::VectorXd expected = Eigen::VectorXd::Zero(n), y = Eigen::VectorXd::Zero(n);
   expected.noalias() = K * x;
-  rows.accumulate<false>(x.data(), y.data());
+  rows.accumulate<false, false>(x.data(), y.data());
   for (int i = 0; i < n; ++i) EXPECT_EQ(y(i), expected(i)) << i;
   expected = y0;
   expected.noalias() -= K * x;
   y = y0;
-  rows.accumulate<true>(x.data(), y.data());
+  rows.accumulate<true, false>(x.data(), y.data());
   for (int i = 0; i < n; ++i) EXPECT_EQ(y(i), expected(i)) << i;
 
   // Rectangular: M = K's rows of the first two unknowns of each node against its third ones.
@@ -445,7 +445,10 @@ TEST(FractionalStep, RowProductsAreBitwiseEigensColumnProducts) {
   const Eigen::VectorXd xc = x.head(mc);
   Eigen::VectorXd expectedM = Eigen::VectorXd::Zero(mr), yM = Eigen::VectorXd::Zero(mr);
   expectedM.noalias() = M * xc;
-  rectangular.accumulate<false>(xc.data(), yM.data());
+  rectangular.accumulate<false, false>(xc.data(), yM.data());
+  Eigen::VectorXd assigned = Eigen::VectorXd::Constant(mr, 7.0);
+  rectangular.accumulate<false, true>(xc.data(), assigned.data());
+  for (int i = 0; i < mr; ++i) EXPECT_EQ(assigned(i), expectedM(i)) << i;
   for (int i = 0; i < mr; ++i) EXPECT_EQ(yM(i), expectedM(i)) << i;
   // A pattern that is not the transposed one is refused (the split then uses Eigen's products): K with one entry
   // whose mirror is missing, read on its own pattern.
