@@ -146,6 +146,8 @@ void FluidRecorder::accumulateTimings(const StepReport& report) {
   m_solverSeconds.analysis += report.solverTimings.analysis;
   m_solverSeconds.factorization += report.solverTimings.factorization;
   m_solverSeconds.solve += report.solverTimings.solve;
+  m_viscousElements += report.viscousElements;
+  m_gravityElements += report.gravityElements;
 }
 
 void FluidRecorder::writeFrame(const FluidSimulation& sim) {
@@ -174,6 +176,9 @@ Json FluidRecorder::metrics() const {
   m["kinetic_energy_final"] = m_last.kineticEnergy;
   m["picard_iterations_mean"] = m_steps ? static_cast<double>(m_iterationsSum) / m_steps : 0.0;
   m["krylov_iterations_mean"] = m_steps ? static_cast<double>(m_linearIterationsSum) / m_steps : 0.0;
+  // Work of the effects (docs/effects.md): element systems that formed the viscous block / gravity terms.
+  m["fluid_viscous_element_evaluations"] = m_viscousElements;
+  m["fluid_gravity_element_evaluations"] = m_gravityElements;
   m["picard_iterations_max"] = m_iterationsMax;
   m["rejected_steps"] = m_rejected;
   // Energy (docs/fluid.md "Energy"): scale = K(0) + the range of the potential over the run.

@@ -32,6 +32,8 @@ StepReport FluidSimulation::attemptStep(double dt) {
   report.message = result.message;
   report.iterations = result.iterations;
   report.linearIterations = result.linearIterations;
+  report.viscousElements = result.viscousElements;
+  report.gravityElements = result.gravityElements;
   report.solverTimings = result.timings;
   if (result.status != SolveStatus::Converged) {
     m_state = start;

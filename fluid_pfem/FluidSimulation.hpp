@@ -20,6 +20,8 @@ struct StepReport {
   double dt = 0;
   int iterations = 0;
   int linearIterations = 0;  ///< fractional step: Krylov iterations (K products) over the step's Picard iterations
+  long viscousElements = 0;  ///< element systems that formed the viscous block (PspgStepResult)
+  long gravityElements = 0;  ///< element systems that formed gravity terms (PspgStepResult)
   PspgTimings solverTimings;
   RemeshStats remeshStats;
   double areaChangeRemesh = 0;  ///< fluid area after remeshing minus before (same positions x_n), m^2

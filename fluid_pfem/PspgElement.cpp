@@ -41,18 +41,24 @@ ElementSystem pspgElementSystem(const TriangleGeometry& g, const ElementParamete
     gx[a] = g.gradN(a, 0);
     gy[a] = g.gradN(a, 1);
   }
-  const double twoMu = 2 * mu;
   const double lumped = rho * A / 3 / dt;
   auto& m = s.matrix;
-  for (int a = 0; a < 3; ++a) {
-    const double xx = A * gx[a] * twoMu, yy = A * gy[a] * twoMu;  // (A B^T D) at (x of a, eps_xx), (y of a, eps_yy)
-    const double xs = A * gy[a] * mu, ys = A * gx[a] * mu;         // ... at (x of a, eps_xy), (y of a, eps_xy)
-    for (int b = 0; b < 3; ++b) {
-      m(2 * a, 2 * b) = xx * gx[b] + xs * gy[b];
-      m(2 * a, 2 * b + 1) = xs * gx[b];
-      m(2 * a + 1, 2 * b) = ys * gy[b];
-      m(2 * a + 1, 2 * b + 1) = yy * gy[b] + ys * gx[b];
+  s.viscous = mu != 0;
+  s.gravity = params.gravity.x() != 0 || params.gravity.y() != 0;
+  if (s.viscous) {
+    const double twoMu = 2 * mu;
+    for (int a = 0; a < 3; ++a) {
+      const double xx = A * gx[a] * twoMu, yy = A * gy[a] * twoMu;  // (A B^T D) at (x of a, eps_xx), (y of a, eps_yy)
+      const double xs = A * gy[a] * mu, ys = A * gx[a] * mu;         // ... at (x of a, eps_xy), (y of a, eps_xy)
+      for (int b = 0; b < 3; ++b) {
+        m(2 * a, 2 * b) = xx * gx[b] + xs * gy[b];
+        m(2 * a, 2 * b + 1) = xs * gx[b];
+        m(2 * a + 1, 2 * b) = ys * gy[b];
+        m(2 * a + 1, 2 * b + 1) = yy * gy[b] + ys * gx[b];
+      }
     }
+  } else {
+    m.topLeftCorner<6, 6>().setZero();
   }
   const double pspgDt = tau / dt * A / 3;
   for (int b = 0; b < 3; ++b) s.rhs(6 + b) = 0;
@@ -61,7 +67,7 @@ ElementSystem pspgElementSystem(const TriangleGeometry& g, const ElementParamete
       const int r = 2 * a + i;
       const double* gradN = i == 0 ? gx : gy;
       m(r, r) += lumped;
-      s.rhs(r) = lumped * vPrevious[a][i] + rho * params.gravity[i] * A / 3;
+      s.rhs(r) = s.gravity ? lumped * vPrevious[a][i] + rho * params.gravity[i] * A / 3 : lumped * vPrevious[a][i];
       const double gradient = A / 3 * gradN[a];  // G_(ai),b = int N_b dN_a/dx_i
       for (int b = 0; b < 3; ++b) {
         m(r, 6 + b) = -gradient;
@@ -75,7 +81,7 @@ ElementSystem pspgElementSystem(const TriangleGeometry& g, const ElementParamete
   const double pspgGravity = tau * A;
   for (int b = 0; b < 3; ++b) {
     for (int c = 0; c < 3; ++c) m(6 + b, 6 + c) = -(pspgLaplacian * (gx[b] * gx[c] + gy[b] * gy[c]));
-    s.rhs(6 + b) -= pspgGravity * (gx[b] * params.gravity.x() + gy[b] * params.gravity.y());
+    if (s.gravity) s.rhs(6 + b) -= pspgGravity * (gx[b] * params.gravity.x() + gy[b] * params.gravity.y());
   }
   return s;
 }

@@ -48,9 +48,14 @@ struct ElementParameters {
 /// Linear element system A_e [v; p] = f_e of the equations above, on geometry `g`, with the velocities at
 /// the start of the step `vPrevious` (the inertia and PSPG history terms; at free-slip wall particles the solver
 /// passes the wall's normal velocity plus the neighbouring fluid's tangential velocity, see PspgSolver).
+/// Only the effects the element has are formed: no viscous block when mu = 0, no gravity terms when g = 0 (the
+/// entries are then exactly what the full form would give: zeros). `viscous` and `gravity` say which were formed
+/// (the solver counts them: `fluid_viscous_element_evaluations`, `fluid_gravity_element_evaluations`).
 struct ElementSystem {
   ElementMatrix matrix;
   ElementVector rhs;
+  bool viscous = false;
+  bool gravity = false;
 };
 ElementSystem pspgElementSystem(const TriangleGeometry& g, const ElementParameters& params,
                                 const std::array<Vec2, 3>& vPrevious);

@@ -332,6 +332,8 @@ bool PspgSolver::assemble(const Particles& particles, const FluidMesh& mesh, con
     ElementParameters params;
     ElementSystem s = localSystem(t, m_elementProperties[e], settings, dt, x, v, m_history, &area, &params);
     m_elementArea[e] = area;
+    m_viscousElements += s.viscous;
+    m_gravityElements += s.gravity;
     if (!(area > 0)) return false;
     if (m_dilatation != 0)  // volume correction: int q s on the (negated) continuity rows
       for (int b = 0; b < 3; ++b) s.rhs(6 + b) -= m_dilatation * area / 3;
@@ -596,7 +598,10 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
       x[a] = particles.x[a] + theta * dt * (particles.isWall(a) ? particles.vStep[a] : v[a]);
     vAssembled = v;
     start = Clock::now();
+    m_viscousElements = m_gravityElements = 0;
     const bool valid = assemble(particles, mesh, settings, dt, x, v);
+    result.viscousElements += m_viscousElements;
+    result.gravityElements += m_gravityElements;
     result.timings.assembly += secondsSince(start);
     if (!valid) {
       result.status = SolveStatus::InvertedElement;
@@ -678,7 +683,7 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
   // End-of-step state; nodes in no triangle fly ballistically.
   for (std::size_t a = 0; a < n; ++a) {
     if (!mesh.inMesh[a] && !particles.isWall(a)) {
-      v[a] = particles.v[a] + dt * settings.gravity;
+      v[a] = settings.gravity.isZero(0) ? particles.v[a] : Vec2(particles.v[a] + dt * settings.gravity);
       p[a] = settings.surfacePressure;
     }
     x[a] = particles.x[a] + dt * (particles.isWall(a) ? particles.vStep[a] : v[a]);

@@ -93,6 +93,8 @@ struct PspgStepResult {
   int iterations = 0;
   int factorizations = 0;           ///< numeric factorizations (LU of (v, p), or of the split's pressure Laplacian)
   int linearIterations = 0;         ///< fractional step: Krylov iterations (K products) over the Picard iterations
+  long viscousElements = 0;         ///< element systems that formed the viscous block (mu != 0), over the iterations
+  long gravityElements = 0;         ///< element systems that formed gravity terms (g != 0), over the iterations
   double correction = 0;            ///< last relative velocity correction |dv| / (|v| + floor)
   double errorEstimate = 0;         ///< what the stopping test compared with the tolerance (PicardCriterion)
   std::vector<Vec2> wallReactions;  ///< per particle: force ON the wall BY the fluid (N/m), zero for fluid nodes
@@ -156,6 +158,7 @@ class PspgSolver {
   /// Per element, bit k set when the edge (t[k], t[k+1]) is a free-surface edge (weak surface pressure only).
   std::vector<unsigned char> m_surfaceEdges;
   std::vector<FluidProperties> m_elementProperties;  ///< per element, once per step (elementProperties)
+  long m_viscousElements = 0, m_gravityElements = 0;  ///< assemble()'s counts (PspgStepResult)
   std::vector<double> m_elementArea;                 ///< per element: its area on the iterate assemble() last saw
   /// Per element: the start of each of its 9 columns in m_matrix's value array (-1: not an unknown), and per column
   /// node b (3) the offset of each of its 9 rows within that column (-1: not an unknown).

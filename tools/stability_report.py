@@ -343,7 +343,9 @@ def effects_markdown(out_root, bin_dir, repeats):
             cost = (f"solid_fem wall {spread('on', lambda s, c: c['wall_time_s'])} → "
                     f"{spread('off', lambda s, c: c['wall_time_s'])}")
         else:
-            counters = (f"mass drift {fmt_pct(on['metrics']['mass_drift'])} → {fmt_pct(off['metrics']['mass_drift'])}")
+            counter = {"gravity": "fluid_gravity_element_evaluations", "viscosity": "fluid_viscous_element_evaluations"}[effect]
+            counters = (f"{effect} element systems {on['metrics'].get(counter)} → {off['metrics'].get(counter)}; "
+                        f"mass drift {fmt_pct(on['metrics']['mass_drift'])} → {fmt_pct(off['metrics']['mass_drift'])}")
             cost = (f"assembly {spread('on', lambda s, c: c['timings']['assembly_s'])} → "
                     f"{spread('off', lambda s, c: c['timings']['assembly_s'])}; fluid_pfem wall "
                     f"{spread('on', lambda s, c: c['wall_time_s'])} → {spread('off', lambda s, c: c['wall_time_s'])}")
