@@ -351,9 +351,10 @@ void PressureSplit::applyInto(const Eigen::VectorXd& r, Eigen::VectorXd& y) cons
     Eigen::VectorXd& rp = m_workPressure;
     rp.resize(np);
     for (Eigen::Index i = 0; i < np; ++i) rp(i) = r(m_pressure[i]);
+    // The block products by rows (the sums of Eigen's column products, in the same order: bitwise the same), or
+    // Eigen's products where the row operators could not be built.
     Eigen::VectorXd pressure;
     if (m_rowProduct) {
-      // By rows (the sums of Eigen's column products, in the same order: bitwise the same).
       m_rowDivergence.accumulate<true, false>(velocity.data(), rp.data());
       pressure = -m_cholesky.solve(rp);
       m_workGradient.resize(nv);
@@ -361,9 +362,9 @@ void PressureSplit::applyInto(const Eigen::VectorXd& r, Eigen::VectorXd& y) cons
     } else {
       rp.noalias() -= m_divergence * velocity;
       pressure = -m_cholesky.solve(rp);
-      // 3. Velocity correction by the pressure gradient.
       m_workGradient.noalias() = m_gradient * pressure;
     }
+    // 3. Velocity correction by the pressure gradient.
     velocity -= m_inverseDiagonal.cwiseProduct(m_workGradient);
     for (Eigen::Index i = 0; i < np; ++i) y(m_pressure[i]) = pressure(i);
   }
