@@ -5,19 +5,22 @@
 namespace pfsi::coupler {
 
 namespace {
-/// Times closer than this fraction of dt_min are the same time (round-off of accumulated sums).
+/// Times closer than this fraction of the step size are the same time: n steps summed into t lose up to ~n ulp(t)
+/// (13,000 steps of 2e-6 s to 0.026 s: ~1e-14 s), which must never be left over as a step of its own.
 constexpr double kTimeTolerance = 1e-6;
 }  // namespace
+
+double TimeStepControl::tolerance() const { return kTimeTolerance * std::max(m_dt, m_settings.dtMin); }
 
 TimeStepControl::TimeStepControl(const TimeSettings& time, double growth)
     : m_settings(time), m_growth(growth), m_dt(time.dt), m_nextOutput(time.outputInterval) {}
 
-bool TimeStepControl::finished() const { return m_time >= m_settings.end - kTimeTolerance * m_settings.dtMin; }
+bool TimeStepControl::finished() const { return m_time >= m_settings.end - tolerance(); }
 
 double TimeStepControl::nextDt() const {
   const double remaining = m_settings.end - m_time;
-  // Do not leave a sliver shorter than dt_min at the end: take it in this step.
-  return remaining < m_dt + kTimeTolerance * m_settings.dtMin ? remaining : m_dt;
+  // Do not leave a round-off sliver at the end: take it in this step.
+  return remaining < m_dt + tolerance() ? remaining : m_dt;
 }
 
 void TimeStepControl::accept(double dt) {
@@ -33,7 +36,7 @@ bool TimeStepControl::reject(double dt, const std::string& reason, const std::st
 }
 
 bool TimeStepControl::outputDue() {
-  const double margin = kTimeTolerance * m_settings.dtMin;
+  const double margin = tolerance();
   if (m_time < m_nextOutput - margin && !finished()) return false;
   while (m_nextOutput <= m_time + margin) m_nextOutput += m_settings.outputInterval;
   return true;

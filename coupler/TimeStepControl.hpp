@@ -37,6 +37,8 @@ class TimeStepControl {
   bool outputDue();
 
  private:
+  /// Times closer than this are the same (a fraction of the current step: the round-off of summed steps).
+  double tolerance() const;
   TimeSettings m_settings;
   double m_growth;
   double m_time = 0.0;

@@ -60,6 +60,8 @@ int runStandalone(const FluidScene& scene, const std::string& directory) {
   while (sim.state().time < time.end - endTolerance) {
     const double target = time.cfl > 0 ? std::min(time.dtMax, sim.cflStep()) : time.dt;
     double dt = std::min({dtLimit, target, time.end - sim.state().time});
+    // A remainder shorter than 1e-6 dt after this step would be a round-off sliver of a step: take it now.
+    if (time.end - sim.state().time - dt < 1e-6 * dt) dt = time.end - sim.state().time;
     const bool cflCut = time.cfl > 0 && dt == target && target < time.dtMax && lastAcceptedDt > 0 &&
                         dt < lastAcceptedDt * (1 - 1e-6) && dt < time.end - sim.state().time;
     const StepReport report = sim.attemptStep(dt);

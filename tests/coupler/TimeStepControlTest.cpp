@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "coupler/TimeStepControl.hpp"
@@ -53,6 +54,30 @@ TEST(TimeStepControl, TheLastStepLandsOnTheEndTime) {
   }
   EXPECT_EQ(steps, 3);
   EXPECT_NEAR(c.time(), 0.25, 1e-15);
+}
+
+TEST(TimeStepControl, ManyStepsLeaveNoRoundOffSliverAtTheEnd) {
+  // 13,000 steps of 2e-6 s to 0.026 s (the full aluminium panel) sum to 0.026 - ~6e-15 s: with a tolerance of
+  // 1e-6 dt_min (1e-16 s) that remainder became a last step of 6e-15 s, whose wall velocity (d - d_n)/dt blew the
+  // fluid's final state up. Every step must be a real one, and the run must end on the end time.
+  TimeSettings t;
+  t.end = 0.026;
+  t.dt = 2e-6;
+  t.dtMin = 1e-10;
+  t.dtMax = 2e-6;
+  t.outputInterval = 5e-4;
+  TimeStepControl c(t, std::pow(2.0, 0.25));
+  int steps = 0;
+  double smallest = 1.0;
+  while (!c.finished()) {
+    const double dt = c.nextDt();
+    smallest = std::min(smallest, dt);
+    c.accept(dt);
+    ++steps;
+  }
+  EXPECT_EQ(steps, 13000);
+  EXPECT_GT(smallest, 0.999999 * 2e-6);
+  EXPECT_NEAR(c.time(), 0.026, 1e-13);
 }
 
 TEST(TimeStepControl, OutputIsDueAtEachIntervalAndAtTheEnd) {
