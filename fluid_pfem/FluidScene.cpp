@@ -89,7 +89,7 @@ void readRemesh(const JsonView& fluid, FluidScene& s) {
   if (!remesh) return;
   remesh->allowOnly({"add_area_factor", "remove_distance_factor", "wall_distance_factor", "add_remove", "domain",
                      "add_density_factor", "add_distance_factor", "domain_memory", "conserve_area",
-                     "contact_alpha", "contact_distance_factor", "contact_closing_factor", "contact_credit", "keep_alpha", "keep_alpha_wall_only"});
+                     "contact_alpha", "contact_distance_factor", "contact_closing_factor"});
   s.remesh.addAreaFactor = remesh->number("add_area_factor", s.remesh.addAreaFactor, Range::open(0, 10));
   s.remesh.removeDistanceFactor =
       remesh->number("remove_distance_factor", s.remesh.removeDistanceFactor, Range::open(0, 1));
@@ -104,9 +104,6 @@ void readRemesh(const JsonView& fluid, FluidScene& s) {
       remesh->number("contact_closing_factor", s.remesh.contactClosingFactor, Range::closed(0, 10));
   s.remesh.domainMemory = remesh->boolean("domain_memory", s.remesh.domainMemory);
   s.remesh.conserveArea = remesh->boolean("conserve_area", s.remesh.conserveArea);
-  s.remesh.keepAlpha = remesh->number("keep_alpha", s.remesh.keepAlpha, Range::closed(0, 10));
-  s.remesh.keepAlphaWallOnly = remesh->boolean("keep_alpha_wall_only", s.remesh.keepAlphaWallOnly);
-  s.remesh.contactCredit = static_cast<int>(remesh->number("contact_credit", s.remesh.contactCredit, Range::closed(0, 2)));
   if (auto domain = remesh->optionalObject("domain")) {
     domain->allowOnly({"min", "max"});
     s.remesh.domainMin = readPoint(*domain, "min");

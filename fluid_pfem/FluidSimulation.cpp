@@ -1,8 +1,6 @@
 #include "fluid_pfem/FluidSimulation.hpp"
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 
 #include "common/Error.hpp"
@@ -52,19 +50,6 @@ StepReport FluidSimulation::attemptStep(double dt) {
     const Vec2 force = m_bodies[static_cast<std::size_t>(w.body)].density * w.areaVelocity / dt;
     m_state.wallReactions[static_cast<std::size_t>(w.wallParticle)] += force;
     report.absorbedImpulse += dt * force;
-  }
-  if (sheetDiagEnabled() && !report.remeshStats.diag.empty()) {  // TEMPORARY sheet-mass diagnostic
-    static std::FILE* out = nullptr;
-    if (!out) {
-      out = std::fopen(std::getenv("PFSI_SHEETDIAG"), "w");
-      std::fprintf(out, "t,dt,solver");
-      for (const char* name : sheetDiagNames()) std::fprintf(out, ",%s", name);
-      std::fprintf(out, "\n");
-    }
-    std::fprintf(out, "%.9g,%.6g,%.6e", m_state.time, dt, report.areaChangeSolver);
-    for (double v : report.remeshStats.diag) std::fprintf(out, ",%.9e", v);
-    std::fprintf(out, "\n");
-    std::fflush(out);
   }
   report.viscousDissipation = result.viscousDissipation;
   // Work by the fluid on the walls: the nodal reactions F_{n+1} times the wall particles' displacement over the

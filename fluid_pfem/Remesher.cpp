@@ -8,10 +8,8 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
-#include <cstdlib>
 #include <cmath>
 #include <limits>
-#include <unordered_map>
 #include <utility>
 
 namespace pfsi::fluid {
@@ -204,10 +202,6 @@ void collectSurfaceTriangles(const Particles& particles, const FluidMesh& mesh,
 }
 
 thread_local Workspace t_workspace;
-thread_local std::unordered_map<std::int64_t, double> t_credit;  // EXPERIMENT contactCredit: area per fluid tag
-thread_local std::vector<double> t_creditOf;                      // per particle index during extractMesh
-thread_local std::vector<char> t_wallRemoved;
-thread_local std::vector<std::array<std::int64_t, 3>> t_prevKeys;  // EXPERIMENT keepAlpha: all previous triangles  // TEMPORARY sheet diagnostic: node removed at a wall
 
 bool meshMatches(const Particles& particles, const FluidMesh& mesh) {
   return mesh.inMesh.size() == particles.size() && mesh.freeSurface.size() == particles.size();
@@ -385,7 +379,6 @@ int flagTooClose(const Particles& particles, const std::vector<bool>& surface, c
         if (d < gammaWall * particles.h[i]) {
           remove[i] = true;
           ++removed;
-          if (i < t_wallRemoved.size()) t_wallRemoved[i] = 1;
           absorb(i, uj, 1.0);
         }
         return;
@@ -409,7 +402,6 @@ int flagTooClose(const Particles& particles, const std::vector<bool>& surface, c
       if (pointSegmentDistance(particles.x[uk], a, b) < gammaWall * particles.h[uk]) {
         remove[uk] = true;
         ++removed;
-        if (uk < t_wallRemoved.size()) t_wallRemoved[uk] = 1;
         const Vec2 ab = b - a;
         const double s = std::clamp((particles.x[uk] - a).dot(ab) / std::max(ab.squaredNorm(), 1e-300), 0.0, 1.0);
         absorb(uk, j, 1.0 - s);
@@ -468,12 +460,6 @@ int extractMesh(const Particles& particles, Delaunay& dt, const RemeshSettings& 
     const double he = (particles.h[a] + particles.h[b] + particles.h[c]) / 3.0;
     const double radius = circumradius(particles.x[a], particles.x[b], particles.x[c]);
     double limit = settings.alpha;
-    if (settings.keepAlpha > 0 && radius <= settings.keepAlpha * he && !t_prevKeys.empty() &&
-        (!settings.keepAlphaWallOnly || particles.isWall(a) || particles.isWall(b) || particles.isWall(c)) &&
-        std::binary_search(t_prevKeys.begin(), t_prevKeys.end(), tagKey(particles, a, b, c))) {
-      f->info() = Kept;
-      continue;
-    }
     if (radius <= settings.alpha * he && !previousSurface.empty() &&
         (previousSurface[a] || previousSurface[b] || previousSurface[c])) {
       const bool allExposed = previousSurface[a] && previousSurface[b] && previousSurface[c];
@@ -492,24 +478,6 @@ int extractMesh(const Particles& particles, Delaunay& dt, const RemeshSettings& 
                         : 0.0;
           else
             limit = settings.contactAlpha;
-          if (settings.contactCredit == 2 && !t_creditOf.empty()) limit = settings.alpha;
-          if (settings.contactCredit && limit > 0 && radius <= limit * he && !t_creditOf.empty()) {
-            const double area = std::abs(signedArea(particles.x[a], particles.x[b], particles.x[c]));
-            double credit = 0;
-            int nf = 0;
-            for (int k : {a, b, c})
-              if (!particles.isWall(k)) {
-                credit += std::max(0.0, t_creditOf[k]);
-                ++nf;
-              }
-            if (credit < area) {
-              limit = 0.0;
-            } else {
-              // consume, from the richest first (proportionally)
-              for (int k : {a, b, c})
-                if (!particles.isWall(k)) t_creditOf[k] -= area * std::max(0.0, t_creditOf[k]) / credit;
-            }
-          }
           if (radius <= limit * he) {
             const double area = std::abs(signedArea(particles.x[a], particles.x[b], particles.x[c]));
             stats.contactArea += area;
@@ -568,50 +536,6 @@ int extractMesh(const Particles& particles, Delaunay& dt, const RemeshSettings& 
   return filled;
 }
 
-
-// ---------------- TEMPORARY sheet-mass diagnostic (PFSI_SHEETDIAG) ----------------
-// Regions by x of a face centroid / node: 0 tip (within 2 h of the extreme x of the previous mesh's fluid nodes),
-// 1 impact (|x| < PFSI_SHEETDIAG_R, default 0.06), 2 sheet (the rest).
-enum DiagCol : int {
-  kPrev = 0, kT0, kNew,                 // areas: previous mesh at current x, re-triangulated without add/remove, final
-  kAlphaWall = 3, kAlphaFluid = 6, kAddRem = 9, kCloseP = 12, kCloseN = 15, kWallP = 18, kWallN = 21, kDrop = 24,
-  kNClose = 27, kNWall, kNComplex, kNAdded, kXL, kXR, kAddWall = 33, kAddFluid = 36, kCreC = 39, kCreP = 42, kDesR = 45, kDesF = 48, kCreW = 51, kDesW = 54, kCreN = 57, kDesN = 60, kCount = 63
-};
-struct DiagRegions {
-  double xL = 0, xR = 0, h = 0, R = 0.06;
-  int of(double x) const {
-    if (x > xR - 2 * h || x < xL + 2 * h) return 0;
-    return std::abs(x) < R ? 1 : 2;
-  }
-};
-void addFaces(const Particles& particles, const FluidMesh& m, double sign, int colWall, int colFluid,
-              const DiagRegions& reg, std::vector<double>& d) {
-  for (const auto& t : m.triangles) {
-    const double a = signedArea(particles.x[t[0]], particles.x[t[1]], particles.x[t[2]]);
-    const double cx = (particles.x[t[0]].x() + particles.x[t[1]].x() + particles.x[t[2]].x()) / 3.0;
-    const bool wall = particles.isWall(t[0]) || particles.isWall(t[1]) || particles.isWall(t[2]);
-    d[(wall ? colWall : colFluid) + reg.of(cx)] += sign * a;
-  }
-}
-thread_local Delaunay t_diagTriangulation;
-/// Area of the triangle (a, b, c) outside `domain`, by m^2 = 36 sub-triangle centroids.
-double areaOutside(const std::array<Vec2, 3>& t, const PreviousDomain& domain) {
-  const int m = 6;
-  int out = 0;
-  for (int i = 0; i < m; ++i)
-    for (int j = 0; i + j < m; ++j) {
-      const int k = m - 1 - i - j;
-      const Vec2 up = ((i + 1.0 / 3) * t[0] + (j + 1.0 / 3) * t[1] + (k + 1.0 / 3) * t[2]) / m;
-      if (!domain.contains(up)) ++out;
-      if (k >= 1) {
-        const Vec2 down = ((i + 2.0 / 3) * t[0] + (j + 2.0 / 3) * t[1] + (k - 1 + 2.0 / 3) * t[2]) / m;
-        if (!domain.contains(down)) ++out;
-      }
-    }
-  return std::abs(signedArea(t[0], t[1], t[2])) * out / (m * m);
-}
-// ---------------- end of the temporary diagnostic helpers ----------------
-
 /// Conservative redistribution of the area the remeshing made (RemeshSettings::conserveArea): move the fluid
 /// nodes of the boundary along the area gradient g_i = dA/dx_i (half the sum of the outward normals times the
 /// lengths of their boundary edges: exact for the sum of the kept triangles) by s g_i, s = -(A - A_target) / sum
@@ -651,25 +575,6 @@ double redistributeArea(Particles& particles, const FluidMesh& mesh, double targ
 
 }  // namespace
 
-bool sheetDiagEnabled() {
-  static const bool on = std::getenv("PFSI_SHEETDIAG") != nullptr;
-  return on;
-}
-const std::vector<const char*>& sheetDiagNames() {
-  static const std::vector<const char*> names = {
-      "prev", "t0", "new",
-      "alphaW_tip", "alphaW_imp", "alphaW_sheet", "alphaF_tip", "alphaF_imp", "alphaF_sheet",
-      "addrem_tip", "addrem_imp", "addrem_sheet", "closeP_tip", "closeP_imp", "closeP_sheet",
-      "closeN_tip", "closeN_imp", "closeN_sheet", "wallP_tip", "wallP_imp", "wallP_sheet",
-      "wallN_tip", "wallN_imp", "wallN_sheet", "drop_tip", "drop_imp", "drop_sheet",
-      "n_close", "n_wall", "n_complex", "n_added", "xL", "xR",
-      "addremW_tip", "addremW_imp", "addremW_sheet", "addremF_tip", "addremF_imp", "addremF_sheet",
-      "creC_tip", "creC_imp", "creC_sheet", "creP_tip", "creP_imp", "creP_sheet",
-      "desR_tip", "desR_imp", "desR_sheet", "desF_tip", "desF_imp", "desF_sheet",
-      "creCw0", "creCw1", "creCw2", "desw0", "desw1", "desw2", "creCn0", "creCn1", "creCn2", "desn0", "desn1", "desn2"};
-  return names;
-}
-
 double signedArea(const Vec2& a, const Vec2& b, const Vec2& c) {
   return 0.5 * ((b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x()));
 }
@@ -697,124 +602,12 @@ RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& 
   if (haveMesh) stats.areaBefore = meshArea(particles, mesh);
   ws.surfaceTriangles.clear();
   if (haveMesh) collectSurfaceTriangles(particles, mesh, ws.surfaceTriangles);
-  t_prevKeys.clear();
-  if (haveMesh && settings.keepAlpha > 0) {
-    for (const auto& t : mesh.triangles) t_prevKeys.push_back(tagKey(particles, t[0], t[1], t[2]));
-    std::sort(t_prevKeys.begin(), t_prevKeys.end());
-  }
   ws.previousDomain.clear();
   if (haveMesh && settings.domainMemory) {
     double hMax = 0;
     for (double hi : particles.h) hMax = std::max(hMax, hi);
     ws.previousDomain.build(particles, mesh, hMax);
   }
-  const bool diag = sheetDiagEnabled() && haveMesh;
-  DiagRegions reg;
-  std::vector<std::array<int, 2>> bIn, bOut;  // per node: count and the other end of incoming / outgoing boundary edges
-  const std::size_t nOld = particles.size();
-  if (diag) {
-    stats.diag.assign(kCount, 0.0);
-    auto& d = stats.diag;
-    if (const char* r = std::getenv("PFSI_SHEETDIAG_R")) reg.R = std::atof(r);
-    reg.xL = std::numeric_limits<double>::max();
-    reg.xR = -reg.xL;
-    double hSum = 0;
-    int nf = 0;
-    for (std::size_t i = 0; i < nOld; ++i)
-      if (!particles.isWall(i) && mesh.inMesh[i]) {
-        reg.xL = std::min(reg.xL, particles.x[i].x());
-        reg.xR = std::max(reg.xR, particles.x[i].x());
-        hSum += particles.h[i];
-        ++nf;
-      }
-    reg.h = nf > 0 ? hSum / nf : 0;
-    d[kXL] = reg.xL;
-    d[kXR] = reg.xR;
-    d[kPrev] = stats.areaBefore;
-    // T0: the same particles re-triangulated, no addition/removal.
-    std::vector<std::pair<Point, unsigned>> pts;
-    for (std::size_t i = 0; i < nOld; ++i)
-      if (isFinite(particles.x[i])) pts.emplace_back(Point(particles.x[i].x(), particles.x[i].y()), static_cast<unsigned>(i));
-    t_diagTriangulation.clear();
-    t_diagTriangulation.insert(pts.begin(), pts.end());
-    std::vector<bool> exposed0(nOld);
-    for (std::size_t i = 0; i < nOld; ++i) exposed0[i] = exposed(mesh, i);
-    FluidMesh m0;
-    RemeshStats dummy;
-    extractMesh(particles, t_diagTriangulation, settings, exposed0, ws.surfaceTriangles, ws.previousDomain, m0, dummy, dt);
-    d[kT0] = meshArea(particles, m0);
-    addFaces(particles, m0, 1.0, kAlphaWall, kAlphaFluid, reg, d);
-    addFaces(particles, mesh, -1.0, kAlphaWall, kAlphaFluid, reg, d);
-    addFaces(particles, m0, -1.0, kAddWall, kAddFluid, reg, d);  // + final mesh below
-    {
-      double hMax = 0;
-      for (double hi : particles.h) hMax = std::max(hMax, hi);
-      PreviousDomain prevDom, t0Dom;
-      prevDom.build(particles, mesh, hMax);
-      t0Dom.build(particles, m0, hMax);
-      std::vector<std::array<std::int64_t, 3>> prevKeys, t0Keys, delKeys;
-      for (const auto& t : mesh.triangles) prevKeys.push_back(tagKey(particles, t[0], t[1], t[2]));
-      for (const auto& t : m0.triangles) t0Keys.push_back(tagKey(particles, t[0], t[1], t[2]));
-      for (auto f = t_diagTriangulation.finite_faces_begin(); f != t_diagTriangulation.finite_faces_end(); ++f)
-        delKeys.push_back(tagKey(particles, static_cast<int>(f->vertex(0)->info()), static_cast<int>(f->vertex(1)->info()),
-                                 static_cast<int>(f->vertex(2)->info())));
-      std::sort(prevKeys.begin(), prevKeys.end());
-      std::sort(t0Keys.begin(), t0Keys.end());
-      std::sort(delKeys.begin(), delKeys.end());
-      const auto has = [](const std::vector<std::array<std::int64_t, 3>>& v, const std::array<std::int64_t, 3>& k) {
-        return std::binary_search(v.begin(), v.end(), k);
-      };
-      for (const auto& t : m0.triangles) {
-        if (has(prevKeys, tagKey(particles, t[0], t[1], t[2]))) continue;
-        const std::array<Vec2, 3> x = {particles.x[t[0]], particles.x[t[1]], particles.x[t[2]]};
-        const double cx = (x[0].x() + x[1].x() + x[2].x()) / 3.0;
-        const bool contact = exposed0[t[0]] && exposed0[t[1]] && exposed0[t[2]];
-        const double made = areaOutside(x, prevDom);
-        d[(contact ? kCreC : kCreP) + reg.of(cx)] += made;
-        const int nw = particles.isWall(t[0]) + particles.isWall(t[1]) + particles.isWall(t[2]);
-        if (contact && reg.of(cx) == 2 && nw < 3) {
-          d[kCreW + nw] += made;
-          d[kCreN + nw] += 1;
-        }
-      }
-      for (const auto& t : mesh.triangles) {
-        const auto key = tagKey(particles, t[0], t[1], t[2]);
-        if (has(t0Keys, key)) continue;
-        const std::array<Vec2, 3> x = {particles.x[t[0]], particles.x[t[1]], particles.x[t[2]]};
-        const double cx = (x[0].x() + x[1].x() + x[2].x()) / 3.0;
-        const double lost = areaOutside(x, t0Dom);
-        d[(has(delKeys, key) ? kDesR : kDesF) + reg.of(cx)] -= lost;
-        const int nw = particles.isWall(t[0]) + particles.isWall(t[1]) + particles.isWall(t[2]);
-        if (reg.of(cx) == 2 && nw < 3 && lost > 0) {
-          d[kDesW + nw] -= lost;
-          d[kDesN + nw] += 1;
-        }
-      }
-    }
-    bIn.assign(nOld, {0, -1});
-    bOut.assign(nOld, {0, -1});
-    for (const auto& e : mesh.boundaryEdges) {
-      ++bOut[e[0]][0];
-      bOut[e[0]][1] = e[1];
-      ++bIn[e[1]][0];
-      bIn[e[1]][1] = e[0];
-    }
-  }
-  struct SavedFace {
-    std::array<std::int64_t, 3> key;
-    std::array<Vec2, 3> x;
-    std::array<std::int64_t, 3> fluidTags;
-    int nf;
-  };
-  std::vector<SavedFace> savedPrev;
-  const bool credit = settings.contactCredit && haveMesh && !ws.previousDomain.empty();
-  if (credit)
-    for (const auto& t : mesh.triangles) {
-      SavedFace f{tagKey(particles, t[0], t[1], t[2]), {particles.x[t[0]], particles.x[t[1]], particles.x[t[2]]}, {0, 0, 0}, 0};
-      for (int k : t)
-        if (!particles.isWall(k)) f.fluidTags[f.nf++] = particles.tag[k];
-      savedPrev.push_back(f);
-    }
   std::pair<int, int> added{0, 0};
   ws.nodeArea.clear();
   if (settings.addRemoveNodes && haveMesh) added = addNodes(particles, mesh, settings, ws);
@@ -826,36 +619,9 @@ RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& 
   std::fill(ws.surface.end() - added.second, ws.surface.end(), true);  // midpoints of surface edges
   ws.remove.assign(n, false);
   stats.droppedOutside = flagOutside(particles, settings, ws.remove);
-  std::vector<bool> outsideFlags;
-  if (diag) {
-    outsideFlags = ws.remove;
-    t_wallRemoved.assign(n, 0);
-  }
   for (std::size_t i = 0; i < std::min(n, ws.nodeArea.size()); ++i)
     if (ws.remove[i]) stats.areaDropped += ws.nodeArea[i];
   if (settings.addRemoveNodes) stats.removed = flagTooClose(particles, ws.surface, settings, ws.grid, ws.remove, ws.nodeArea, stats.absorbed);
-  if (diag) {
-    auto& d = stats.diag;
-    d[kNAdded] = stats.added;
-    for (std::size_t i = 0; i < nOld; ++i) {
-      if (!ws.remove[i] || particles.isWall(i)) continue;
-      const int r = reg.of(particles.x[i].x());
-      if (outsideFlags[i]) {
-        d[kDrop + r] += i < ws.nodeArea.size() ? ws.nodeArea[i] : 0.0;
-        continue;
-      }
-      const bool atWall = t_wallRemoved[i] != 0;
-      d[atWall ? kNWall : kNClose] += 1;
-      if (bIn[i][0] == 0 && bOut[i][0] == 0) continue;  // interior or flying: polygon unchanged
-      if (bIn[i][0] != 1 || bOut[i][0] != 1) {
-        d[kNComplex] += 1;
-        continue;
-      }
-      // Removing i from the boundary chain a -> i -> b replaces the two edges by a -> b: dA = -signedArea(a, i, b).
-      const double dA = -signedArea(particles.x[bIn[i][1]], particles.x[i], particles.x[bOut[i][1]]);
-      d[(atWall ? (dA > 0 ? kWallP : kWallN) : (dA > 0 ? kCloseP : kCloseN)) + r] += dA;
-    }
-  }
   if (stats.removed + stats.droppedOutside > 0) {
     if (!stats.absorbed.empty()) {
       std::vector<int> newIndex(n, -1);
@@ -884,69 +650,11 @@ RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& 
   stats.merged = static_cast<int>(ws.points.size() - ws.triangulation.number_of_vertices());
   stats.triangulationSeconds = secondsSince(start);
 
-  if (credit) {
-    t_creditOf.assign(particles.size(), 0.0);
-    for (std::size_t i = 0; i < particles.size(); ++i)
-      if (!particles.isWall(i)) {
-        const auto it = t_credit.find(particles.tag[i]);
-        if (it != t_credit.end()) t_creditOf[i] = it->second;
-      }
-  } else {
-    t_creditOf.clear();
-  }
   start = std::chrono::steady_clock::now();
   stats.voidsFilled = extractMesh(particles, ws.triangulation, settings, ws.surface, ws.surfaceTriangles,
                                   ws.previousDomain, mesh, stats, dt);
   stats.alphaShapeSeconds = secondsSince(start);
   stats.areaUncorrected = meshArea(particles, mesh);
-  if (credit) {
-    // Bookkeeping (the decisions above consumed provisionally): credit += area the fluid vertices' faces lost
-    // (previous faces not in the new mesh, the part outside the new domain) - area created outside the previous
-    // domain by new faces (any kind).
-    std::vector<SavedFace> now;
-    for (const auto& t : mesh.triangles) {
-      SavedFace f{tagKey(particles, t[0], t[1], t[2]), {particles.x[t[0]], particles.x[t[1]], particles.x[t[2]]}, {0, 0, 0}, 0};
-      for (int k : t)
-        if (!particles.isWall(k)) f.fluidTags[f.nf++] = particles.tag[k];
-      now.push_back(f);
-    }
-    {
-      double hMax = 0;
-      for (double hi : particles.h) hMax = std::max(hMax, hi);
-      PreviousDomain newDom;
-      newDom.build(particles, mesh, hMax);
-      std::vector<std::array<std::int64_t, 3>> prevKeys, newKeys;
-      for (const auto& f : savedPrev) prevKeys.push_back(f.key);
-      for (const auto& f : now) newKeys.push_back(f.key);
-      std::sort(prevKeys.begin(), prevKeys.end());
-      std::sort(newKeys.begin(), newKeys.end());
-      for (const auto& f : savedPrev) {
-        if (f.nf == 0 || std::binary_search(newKeys.begin(), newKeys.end(), f.key)) continue;
-        const double lost = areaOutside(f.x, newDom);
-        for (int k = 0; k < f.nf; ++k) t_credit[f.fluidTags[k]] += lost / f.nf;
-      }
-      for (const auto& f : now) {
-        if (f.nf == 0 || std::binary_search(prevKeys.begin(), prevKeys.end(), f.key)) continue;
-        const double made = areaOutside(f.x, ws.previousDomain);
-        for (int k = 0; k < f.nf; ++k) t_credit[f.fluidTags[k]] -= made / f.nf;
-      }
-      // forget tags that no longer exist
-      std::unordered_map<std::int64_t, double> kept;
-      for (std::size_t i = 0; i < particles.size(); ++i)
-        if (!particles.isWall(i)) {
-          const auto it = t_credit.find(particles.tag[i]);
-          if (it != t_credit.end()) kept.emplace(it->first, it->second);
-        }
-      t_credit.swap(kept);
-    }
-  }
-  if (diag) {
-    auto& d = stats.diag;
-    d[kNew] = stats.areaUncorrected;
-    // add/remove share by region: final mesh minus T0 (identical faces cancel: same positions)
-    addFaces(particles, mesh, 1.0, kAddWall, kAddFluid, reg, d);
-    for (int r = 0; r < 3; ++r) d[kAddRem + r] = d[kAddWall + r] + d[kAddFluid + r];
-  }
   if (settings.conserveArea && haveMesh && stats.areaBefore > 0) {
     start = std::chrono::steady_clock::now();
     stats.areaCorrection = redistributeArea(particles, mesh, stats.areaBefore - stats.areaDropped, 0.05, ws.gradient);

@@ -33,9 +33,6 @@ struct RemeshSettings {
   double contactDistanceFactor = 0;
   double contactClosingFactor = 1.0;
   bool domainMemory = false;        ///< a new face at the surface is fluid only if its centroid was (else contact rule)
-  double keepAlpha = 0;             ///< EXPERIMENT: a previous triangle is kept up to this alpha (0: off)
-  bool keepAlphaWallOnly = false;   ///< EXPERIMENT: only previous triangles with a wall vertex
-  int contactCredit = 0;            ///< EXPERIMENT (1: gap and credit, 2: credit instead of gap): a contact face may only re-mesh area its fluid vertices lost
   bool addRemoveNodes = true;
   /// Conservative redistribution (off by default): after remeshing, move the boundary fluid nodes along the area
   /// gradient (least-squares, <= 0.05 h per step) so that the mesh area equals the previous mesh's area at the same
@@ -70,12 +67,7 @@ struct RemeshStats {
   double areaCorrection = 0;        ///< area change applied by the conserveArea correction (0 when off), m^2
   double areaDropped = 0;           ///< nodal area (previous mesh) of the particles dropped outside the domain, m^2
   std::vector<WallAbsorption> absorbed;  ///< momentum of the fluid nodes removed at walls, for the wall reactions
-  std::vector<double> diag;         ///< TEMPORARY sheet-mass diagnostic (PFSI_SHEETDIAG set), see sheetDiagNames()
 };
-
-/// TEMPORARY: names of the RemeshStats::diag columns.
-const std::vector<const char*>& sheetDiagNames();
-bool sheetDiagEnabled();
 
 /// Remesh in place: may add and remove fluid particles (never wall particles), rebuilds `mesh`. `dt` is the coming
 /// step (contact by gap looks ahead over it; 0: no look-ahead).
