@@ -1,5 +1,6 @@
 #include "fluid_pfem/FluidMeasures.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -76,6 +77,42 @@ int nearestWallParticle(const Particles& particles, int wall, const Vec2& point)
     }
   }
   return best;
+}
+
+double wallTributaryLength(const Particles& particles, int a, Vec2* tangent) {
+  const auto ua = static_cast<std::size_t>(a);
+  auto segment = [&](std::size_t b) {
+    return b < particles.size() && particles.isWall(b) && particles.wallId[b] == particles.wallId[ua] &&
+           (particles.x[b] - particles.x[ua]).norm() <= 2.0 * std::max(particles.h[ua], particles.h[b]);
+  };
+  const bool before = ua > 0 && segment(ua - 1), after = segment(ua + 1);
+  double length = 0;
+  if (before) length += 0.5 * (particles.x[ua] - particles.x[ua - 1]).norm();
+  if (after) length += 0.5 * (particles.x[ua + 1] - particles.x[ua]).norm();
+  if (tangent) {
+    const Vec2 chord = (after ? particles.x[ua + 1] : particles.x[ua]) - (before ? particles.x[ua - 1] : particles.x[ua]);
+    *tangent = chord.norm() > 0 ? Vec2(chord.normalized()) : Vec2(Vec2::Zero());
+  }
+  return length;
+}
+
+double wallTraction(const Particles& particles, const FluidMesh& mesh, const std::vector<Vec2>& reactions, int a) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  Vec2 tangent;
+  const double length = wallTributaryLength(particles, a, &tangent);
+  if (!(length > 0)) return nan;
+  Vec2 normal(tangent.y(), -tangent.x());
+  // Orient the normal away from the fluid: the kept triangles at a lie on the fluid side.
+  double side = 0;
+  bool meshed = false;
+  for (const auto& t : mesh.triangles) {
+    if (t[0] != a && t[1] != a && t[2] != a) continue;
+    meshed = true;
+    side += ((particles.x[t[0]] + particles.x[t[1]] + particles.x[t[2]]) / 3 - particles.x[a]).dot(normal);
+  }
+  if (!meshed) return nan;
+  if (side > 0) normal = -normal;
+  return reactions[static_cast<std::size_t>(a)].dot(normal) / length;
 }
 
 double frontPosition(const Particles& particles, const FluidMesh& mesh, const Vec2& origin, const Vec2& direction) {

@@ -35,6 +35,19 @@ double interpolatePressure(const Particles& particles, const FluidMesh& mesh, co
 /// Index of the particle of wall `wall` nearest to `point`, -1 if the wall has no particle.
 int nearestWallParticle(const Particles& particles, int wall, const Vec2& point);
 
+/// Wall segments of wall particle a: its neighbours a - 1 and a + 1 when they are particles of the same wall no
+/// farther than 2 max(h_a, h_b) away (the Remesher's wall segments). Returns the tributary length, half the length
+/// of each segment at a (0 when a has none), and in `tangent` the unit chord through the neighbours (a's
+/// segment direction at a wall end; zero when a has no segment).
+double wallTributaryLength(const Particles& particles, int a, Vec2* tangent = nullptr);
+
+/// Normal traction on wall particle a, compression positive: F_a . n / L_a, with F_a its nodal reaction (the force
+/// on the wall by the fluid), L_a its tributary length and n the unit normal to its chord that points from the
+/// fluid into the wall (the fluid side: the kept triangles at a). For a pressure field p along the wall this is the
+/// mean of p weighted by a's hat function over its segments, p(x_a) + O(h^2) where p is smooth. NaN when a is in no
+/// kept triangle or has no wall segment.
+double wallTraction(const Particles& particles, const FluidMesh& mesh, const std::vector<Vec2>& reactions, int a);
+
 /// Front position max over meshed fluid particles of (x_a - origin) . direction; NaN when none is meshed.
 double frontPosition(const Particles& particles, const FluidMesh& mesh, const Vec2& origin, const Vec2& direction);
 

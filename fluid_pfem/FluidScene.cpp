@@ -131,7 +131,7 @@ void readWallFlags(const JsonView& fluid, FluidScene& s) {
 void readProbes(const JsonView& fluid, FluidScene& s) {
   if (!fluid.has("probes")) return;
   for (const JsonView& v : fluid.array("probes")) {
-    v.allowOnly({"name", "point", "wall"});
+    v.allowOnly({"name", "point", "wall", "kind"});
     ProbeSpec p;
     p.name = v.string("name");
     PFSI_CHECK(!p.name.empty(), v.childPath("name"), "must not be empty");
@@ -139,6 +139,10 @@ void readProbes(const JsonView& fluid, FluidScene& s) {
       PFSI_CHECK(q.name != p.name, v.childPath("name"), "\"" + p.name + "\" names two probes");
     p.point = readPoint(v, "point");
     if (v.has("wall")) p.wall = wallIndex(s, v, "wall");
+    if (v.choice("kind", "pressure", {"pressure", "traction"}) == "traction") {
+      PFSI_CHECK(p.wall >= 0, v.childPath("kind"), "\"traction\" needs a \"wall\" (the wall reaction it reads)");
+      p.kind = ProbeKind::Traction;
+    }
     s.probes.push_back(p);
   }
 }

@@ -23,11 +23,17 @@ struct TimeSettings {
   double cfl = 0;             ///< > 0: adaptive dt = min(dt_max, cfl h_min / max |v|)
 };
 
-/// Pressure probe: interpolated at a point of the fluid mesh, or read at the particle of a wall nearest a point.
+/// What a wall probe reads (docs/fluid.md "probes"): the nodal pressure of the wall particle, or the normal traction
+/// of its nodal reaction over its tributary length (a flush pressure transducer).
+enum class ProbeKind { Pressure, Traction };
+
+/// Pressure probe: interpolated at a point of the fluid mesh, or read at the particle of a wall nearest a point
+/// (its nodal pressure, or with kind Traction its reaction's normal component / tributary length).
 struct ProbeSpec {
   std::string name;
   Vec2 point{0, 0};
   int wall = -1;  ///< wall index for a wall-particle probe, -1 for a point probe
+  ProbeKind kind = ProbeKind::Pressure;
 };
 
 /// The target of the impact metrics: the walls whose force counts and the unit impact direction n (from the fluid

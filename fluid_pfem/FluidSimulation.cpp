@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "common/Error.hpp"
 #include "fluid_pfem/FluidMeasures.hpp"
@@ -13,8 +14,14 @@ FluidSimulation::FluidSimulation(FluidScene scene) : m_scene(std::move(scene)) {
   buildParticles(m_scene.geometry, m_state.particles);
   remesh(m_state.particles, m_state.mesh, m_scene.remesh);
   m_state.wallReactions.assign(m_state.particles.size(), Vec2::Zero());
-  for (const ProbeSpec& probe : m_scene.probes)
+  for (std::size_t i = 0; i < m_scene.probes.size(); ++i) {
+    const ProbeSpec& probe = m_scene.probes[i];
     m_probeParticle.push_back(probe.wall >= 0 ? nearestWallParticle(m_state.particles, probe.wall, probe.point) : -1);
+    if (probe.kind == ProbeKind::Traction)
+      PFSI_CHECK(m_probeParticle.back() >= 0 && wallTributaryLength(m_state.particles, m_probeParticle.back()) > 0,
+                 "fluid.probes[" + std::to_string(i) + "].wall",
+                 "a traction probe needs a wall particle with a wall segment (a neighbour on the same wall)");
+  }
   for (std::size_t a = 0; a < m_state.particles.size(); ++a)
     if (m_state.particles.isWall(a) && m_scene.interfaceWalls[m_state.particles.wallId[a]])
       m_interface.push_back(static_cast<int>(a));
@@ -86,6 +93,10 @@ Vec2 FluidSimulation::wallForce(int wall) const {
 double FluidSimulation::probePressure(std::size_t i) const {
   const int particle = m_probeParticle[i];
   const double ambient = m_scene.solver.surfacePressure;
+  if (particle >= 0 && m_scene.probes[i].kind == ProbeKind::Traction) {
+    const double traction = wallTraction(m_state.particles, m_state.mesh, m_state.wallReactions, particle);
+    return std::isnan(traction) ? ambient : traction;
+  }
   if (particle >= 0) return m_state.mesh.inMesh[particle] ? m_state.particles.p[particle] : ambient;
   const double p = interpolatePressure(m_state.particles, m_state.mesh, m_scene.probes[i].point);
   return std::isnan(p) ? ambient : p;

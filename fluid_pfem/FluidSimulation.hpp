@@ -55,7 +55,8 @@ class FluidSimulation {
 
   /// Force on wall k by the fluid over the last step, the sum of its particles' nodal reactions, N/m.
   Vec2 wallForce(int wall) const;
-  /// Pressure of probe i (interpolated, or at its wall particle), Pa; p_ext where there is no fluid.
+  /// Pressure of probe i (interpolated, at its wall particle, or its wall particle's normal traction from the last
+  /// step's reactions), Pa; p_ext where there is no fluid.
   double probePressure(std::size_t i) const;
 
   const FluidScene& scene() const { return m_scene; }

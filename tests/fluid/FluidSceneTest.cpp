@@ -1,11 +1,16 @@
-// Reading the fluid_pfem settings of a scene: defaults, and bad values naming their field.
+// Reading the fluid_pfem settings of a scene: defaults, and bad values naming their field; the measures and probes.
 
 #include "fluid_pfem/FluidScene.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
 #include "common/Error.hpp"
 #include "fluid_pfem/FluidMeasures.hpp"
+#include "fluid_pfem/FluidSimulation.hpp"
 #include "GridMesh.hpp"
 
 using namespace pfsi;
@@ -103,6 +108,21 @@ TEST(FluidScene, BadValuesNameTheirField) {
   EXPECT_EQ(fieldOfError(scene), "fluid.volume_correction");
 }
 
+TEST(FluidScene, ProbeKindDefaultsToPressureAndBadKindsNameTheField) {
+  Json scene = minimalScene();
+  scene["fluid"]["probes"] = Json::array({{{"name", "p"}, {"point", {0, 0}}, {"wall", "floor"}}});
+  EXPECT_EQ(readFluidScene(scene).probes[0].kind, ProbeKind::Pressure);
+  scene["fluid"]["probes"][0]["kind"] = "traction";
+  EXPECT_EQ(readFluidScene(scene).probes[0].kind, ProbeKind::Traction);
+  scene["fluid"]["probes"][0]["kind"] = "pitot";
+  EXPECT_EQ(fieldOfError(scene), "fluid.probes[0].kind");
+  scene["fluid"]["probes"][0]["kind"] = 3;
+  EXPECT_EQ(fieldOfError(scene), "fluid.probes[0].kind");
+  // A traction probe reads a wall's reaction: without a wall it names its kind.
+  scene["fluid"]["probes"] = Json::array({{{"name", "p"}, {"point", {0, 0}}, {"kind", "traction"}}});
+  EXPECT_EQ(fieldOfError(scene), "fluid.probes[0].kind");
+}
+
 TEST(FluidScene, EffectsSwitchOffGravity) {
   Json scene = minimalScene();
   scene["effects"] = {{"gravity", false}};
@@ -126,4 +146,74 @@ TEST(FluidMeasures, TotalsProbeAndFrontOnAGrid) {
   EXPECT_TRUE(std::isnan(interpolatePressure(particles, mesh, Vec2(1, 1))));
   EXPECT_NEAR(frontPosition(particles, mesh, Vec2(0, 0), Vec2(1, 0)), 0.3, 1e-12);  // x = 0.4 is a wall
   EXPECT_EQ(nearestWallParticle(particles, 0, Vec2(0.21, -0.05)), 2);
+}
+
+TEST(FluidMeasures, WallTractionOfTheHydrostaticGridIsRhoGH) {
+  // One PSPG step of the exact hydrostatic grid (PspgSolverTest): the floor reactions are the consistent loads of
+  // p = rho g H, so each floor particle's normal traction F.n / L (n = (0, -1), from the fluid into the floor) is
+  // rho g H, as its nodal pressure is.
+  const int nx = 6, ny = 10;
+  const double h = 0.05, rho = 1000, g = 9.81, H = ny * h;
+  Particles particles;
+  FluidMesh mesh;
+  test::makeGrid(nx, ny, h, {}, particles, mesh);
+  PspgSolver solver;
+  PspgSettings settings;
+  settings.gravity = Vec2(0, -g);
+  const PspgStepResult r = solver.step(particles, mesh, {{rho, 1e-3}}, settings, 1e-3);
+  ASSERT_EQ(r.status, SolveStatus::Converged) << r.message;
+  for (int a = 1; a < nx; ++a) {  // the floor's inner particles: indices 1 .. nx - 1 (GridMesh)
+    Vec2 tangent;
+    EXPECT_NEAR(wallTributaryLength(particles, a, &tangent), h, 1e-12);
+    EXPECT_NEAR(std::abs(tangent.x()), 1, 1e-12);
+    EXPECT_NEAR(wallTraction(particles, mesh, r.wallReactions, a), rho * g * H, 1e-6 * rho * g * H) << "node " << a;
+  }
+  // The corner's segments: the floor only (its side-wall neighbour is not the next index): half a spacing.
+  EXPECT_NEAR(wallTributaryLength(particles, 0), 0.5 * h, 1e-12);
+  // Off the mesh there is nothing to read.
+  FluidMesh empty = mesh;
+  empty.triangles.clear();
+  EXPECT_TRUE(std::isnan(wallTraction(particles, empty, r.wallReactions, 3)));
+}
+
+namespace {
+
+/// cases/hydrostatic_column.json's tank and water (H = 0.4 m, h = 0.02 m) with a nodal and a traction probe on
+/// the floor's centre; `reversed` lists the tank's corners the other way round (the normal must not care).
+Json hydrostaticTank(bool reversed) {
+  Json scene = Json::parse(R"({
+    "name": "tank",
+    "time": {"end": 1.0, "dt": 0.01},
+    "fluid": {
+      "gravity": [0, -9.81],
+      "bodies": [{"shape": "rectangle", "center": [0.1, 0.2], "width": 0.2, "height": 0.4, "h": 0.02,
+                  "density": 1000, "viscosity": 1e-3}],
+      "walls": [{"name": "tank", "type": "polyline", "points": [[0, 0.4], [0, 0], [0.2, 0], [0.2, 0.4]]}],
+      "probes": [{"name": "nodal", "wall": "tank", "point": [0.1, 0]},
+                 {"name": "traction", "wall": "tank", "point": [0.1, 0], "kind": "traction"}]
+    }
+  })");
+  if (reversed) scene["fluid"]["walls"][0]["points"] = {{0.2, 0.4}, {0.2, 0}, {0, 0}, {0, 0.4}};
+  return scene;
+}
+
+}  // namespace
+
+TEST(FluidSimulation, TractionProbeOnTheTankFloorReadsRhoGH) {
+  // The remeshed hydrostatic column: the floor's traction probe reads rho g H = 3924 Pa (the wall's tributary
+  // traction, compression positive), whichever way the wall is listed, as the nodal probe does.
+  const double rho = 1000, g = 9.81, H = 0.4;
+  for (bool reversed : {false, true}) {
+    FluidSimulation sim(readFluidScene(hydrostaticTank(reversed)));
+    double worstTraction = 0, worstNodal = 0;
+    for (int step = 0; step < 10; ++step) {
+      ASSERT_EQ(sim.attemptStep(0.01).status, SolveStatus::Converged);
+      worstNodal = std::max(worstNodal, std::abs(sim.probePressure(0) / (rho * g * H) - 1));
+      worstTraction = std::max(worstTraction, std::abs(sim.probePressure(1) / (rho * g * H) - 1));
+    }
+    EXPECT_LT(worstTraction, 0.005) << "reversed " << reversed;
+    EXPECT_LT(worstNodal, 0.005) << "reversed " << reversed;
+    std::printf("[ measured ] tank floor, reversed %d: max |p/(rho g H) - 1| traction %.3g, nodal %.3g\n", reversed,
+                worstTraction, worstNodal);
+  }
 }
