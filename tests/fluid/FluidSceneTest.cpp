@@ -200,19 +200,20 @@ Json hydrostaticTank(bool reversed) {
 }  // namespace
 
 TEST(FluidSimulation, TractionProbeOnTheTankFloorReadsRhoGH) {
-  // The remeshed hydrostatic column: the floor's traction probe reads rho g H = 3924 Pa (the wall's tributary
-  // traction, compression positive), whichever way the wall is listed, as the nodal probe does.
+  // The remeshed hydrostatic column over 1 s: the floor's traction probe reads rho g H = 3924 Pa (the wall's
+  // tributary traction, compression positive: a normal pointing the wrong way would read -3924 Pa), whichever way
+  // the wall is listed, as the nodal probe does.
   const double rho = 1000, g = 9.81, H = 0.4;
   for (bool reversed : {false, true}) {
     FluidSimulation sim(readFluidScene(hydrostaticTank(reversed)));
     double worstTraction = 0, worstNodal = 0;
-    for (int step = 0; step < 10; ++step) {
+    for (int step = 0; step < 100; ++step) {  // 1 s, as cases/hydrostatic_column.json
       ASSERT_EQ(sim.attemptStep(0.01).status, SolveStatus::Converged);
       worstNodal = std::max(worstNodal, std::abs(sim.probePressure(0) / (rho * g * H) - 1));
       worstTraction = std::max(worstTraction, std::abs(sim.probePressure(1) / (rho * g * H) - 1));
     }
-    EXPECT_LT(worstTraction, 0.005) << "reversed " << reversed;
-    EXPECT_LT(worstNodal, 0.005) << "reversed " << reversed;
+    EXPECT_LT(worstTraction, 1e-6) << "reversed " << reversed;  // measured 3.1e-9 and 2.5e-9 (2026-12-17)
+    EXPECT_LT(worstNodal, 1e-6) << "reversed " << reversed;
     std::printf("[ measured ] tank floor, reversed %d: max |p/(rho g H) - 1| traction %.3g, nodal %.3g\n", reversed,
                 worstTraction, worstNodal);
   }
