@@ -77,26 +77,24 @@ Json jetScene(double h) {
   Json scene = loadCase("water_jet_rigid_wall.json");
   Json& body = scene["fluid"]["bodies"][0];
   body["h"] = h;
-  body["center"][1] = 0.5 + 0.25 * h;  // the jet's front a quarter spacing above the wall
+  body["center"][1] = 0.5 * body["height"].get<double>() + 0.25 * h;  // the jet's front h/4 above the wall
   scene["time"]["dt_max"] = 0.02 * h;    // cfl 0.2 at 10 m/s
   return scene;
 }
 
 }  // namespace
 
-TEST(FluidCase, WaterJetGivesStagnationPressureAndMomentumFluxAndConvergesWithSpacing) {
+TEST(FluidCase, WaterJetGivesStagnationPressureAndMomentumFlux) {
+  // The steady means over 0.08 < t < 0.16 s at h = W/8: the wall traction probe and the wall force (measured
+  // 2026-12-17: +0.96 %, +1.29 %). The mesh-refinement check is integration.study_ladder (W/6 against W/12): a single
+  // W/4 run scatters by 0.7 % (docs/accuracy.md "Jet: the wall traction probe"; this setup, the front h/4 above the
+  // wall and dt_max = 0.02 h, gives 0.83 % at W/4), as much as the W/4-W/8 difference, so it is not compared here.
   const double rho = 1000, v = 10, W = 0.1, ps = 0.5 * rho * v * v, fs = rho * W * v * v;
   const RunOutput fine = runCase(jetScene(W / 8), "jet_fine");
   ASSERT_EQ(fine.exitCode, 0);
   const Json& m = fine.summary["metrics"];
   EXPECT_NEAR(m["stagnation_pressure_steady"].get<double>(), ps, 0.05 * ps);
   EXPECT_NEAR(m["wall_force_steady"].get<double>(), fs, 0.05 * fs);
-  // Mesh refinement: the stagnation pressure error at h = W/8 is below the one at h = W/4.
-  const RunOutput coarse = runCase(jetScene(W / 4), "jet_coarse");
-  ASSERT_EQ(coarse.exitCode, 0);
-  const double coarseError = std::abs(coarse.summary["metrics"]["stagnation_pressure_steady"].get<double>() / ps - 1);
-  const double fineError = std::abs(m["stagnation_pressure_steady"].get<double>() / ps - 1);
-  EXPECT_LT(fineError, coarseError);
 }
 
 TEST(FluidCase, PseudoBirdImpulseEqualsItsMomentum) {

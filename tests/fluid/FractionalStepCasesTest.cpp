@@ -81,7 +81,7 @@ Json jetScene(double h) {
   Json scene = loadCase("water_jet_rigid_wall.json");
   Json& body = scene["fluid"]["bodies"][0];
   body["h"] = h;
-  body["center"][1] = 0.5 + 0.25 * h;  // the jet's front a quarter spacing above the wall
+  body["center"][1] = 0.5 * body["height"].get<double>() + 0.25 * h;  // the jet's front h/4 above the wall
   scene["time"]["dt_max"] = 0.02 * h;    // cfl 0.2 at 10 m/s
   return scene;
 }
