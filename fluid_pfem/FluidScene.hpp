@@ -23,7 +23,7 @@ struct TimeSettings {
   double cfl = 0;             ///< > 0: adaptive dt = min(dt_max, cfl h_min / max |v|)
 };
 
-/// What a wall probe reads (docs/fluid.md "probes"): the nodal pressure of the wall particle, or the normal traction
+/// What a wall probe reads (docs/fluid.md "Wall probes"): the nodal pressure of the wall particle, or the normal traction
 /// of its nodal reaction over its tributary length (a flush pressure transducer).
 enum class ProbeKind { Pressure, Traction };
 
