@@ -90,7 +90,8 @@ double wallTributaryLength(const Particles& particles, int a, Vec2* tangent) {
   if (before) length += 0.5 * (particles.x[ua] - particles.x[ua - 1]).norm();
   if (after) length += 0.5 * (particles.x[ua + 1] - particles.x[ua]).norm();
   if (tangent) {
-    const Vec2 chord = (after ? particles.x[ua + 1] : particles.x[ua]) - (before ? particles.x[ua - 1] : particles.x[ua]);
+    const Vec2 chord =
+        (after ? particles.x[ua + 1] : particles.x[ua]) - (before ? particles.x[ua - 1] : particles.x[ua]);
     *tangent = chord.norm() > 0 ? Vec2(chord.normalized()) : Vec2(Vec2::Zero());
   }
   return length;

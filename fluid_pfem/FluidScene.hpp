@@ -23,8 +23,8 @@ struct TimeSettings {
   double cfl = 0;             ///< > 0: adaptive dt = min(dt_max, cfl h_min / max |v|)
 };
 
-/// What a wall probe reads (docs/fluid.md "Wall probes"): the nodal pressure of the wall particle, or the normal traction
-/// of its nodal reaction over its tributary length (a flush pressure transducer).
+/// What a wall probe reads (docs/fluid.md "Wall probes"): the nodal pressure of the wall particle, or the normal
+/// traction of its nodal reaction over its tributary length (a flush pressure transducer).
 enum class ProbeKind { Pressure, Traction };
 
 /// Pressure probe: interpolated at a point of the fluid mesh, or read at the particle of a wall nearest a point
