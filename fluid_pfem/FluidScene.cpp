@@ -88,7 +88,7 @@ void readRemesh(const JsonView& fluid, FluidScene& s) {
   auto remesh = fluid.optionalObject("remesh");
   if (!remesh) return;
   remesh->allowOnly({"add_area_factor", "remove_distance_factor", "wall_distance_factor", "add_remove", "domain",
-                     "add_density_factor", "add_distance_factor", "domain_memory", "boundary_constraints", "inside_alpha", "conserve_area",
+                     "add_density_factor", "add_distance_factor", "domain_memory", "conserve_area",
                      "contact_alpha", "contact_distance_factor", "contact_closing_factor"});
   s.remesh.addAreaFactor = remesh->number("add_area_factor", s.remesh.addAreaFactor, Range::open(0, 10));
   s.remesh.removeDistanceFactor =
@@ -103,8 +103,6 @@ void readRemesh(const JsonView& fluid, FluidScene& s) {
   s.remesh.contactClosingFactor =
       remesh->number("contact_closing_factor", s.remesh.contactClosingFactor, Range::closed(0, 10));
   s.remesh.domainMemory = remesh->boolean("domain_memory", s.remesh.domainMemory);
-  s.remesh.boundaryConstraints = remesh->boolean("boundary_constraints", s.remesh.boundaryConstraints);
-  s.remesh.insideAlpha = remesh->number("inside_alpha", s.remesh.insideAlpha, Range::closed(1.0, 10.0));
   s.remesh.conserveArea = remesh->boolean("conserve_area", s.remesh.conserveArea);
   if (auto domain = remesh->optionalObject("domain")) {
     domain->allowOnly({"min", "max"});
