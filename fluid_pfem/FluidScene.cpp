@@ -79,7 +79,6 @@ void readSolver(const JsonView& fluid, FluidScene& s) {
     s.solver.surfacePenalty = surface->number("penalty", 0.0, Range::closed(0, 1e6));
   }
   s.solver.volumeCorrection = fluid.number("volume_correction", 0.0, Range::closed(0, 1));
-  s.solver.contactPayback = fluid.number("contact_payback", 0.0, Range::closed(0, 1e3));
   PFSI_CHECK(s.solver.volumeCorrection == 0 || s.solver.surfacePressureMode == SurfacePressureMode::Weak,
              fluid.childPath("volume_correction"), "needs fluid.free_surface.pressure \"weak\" (got \"strong\")");
 }
@@ -89,7 +88,7 @@ void readRemesh(const JsonView& fluid, FluidScene& s) {
   auto remesh = fluid.optionalObject("remesh");
   if (!remesh) return;
   remesh->allowOnly({"add_area_factor", "remove_distance_factor", "wall_distance_factor", "add_remove", "domain",
-                     "add_density_factor", "add_distance_factor", "domain_memory", "boundary_constraints", "inside_alpha", "conserve_area",
+                     "add_density_factor", "add_distance_factor", "domain_memory", "conserve_area",
                      "contact_alpha", "contact_distance_factor", "contact_closing_factor"});
   s.remesh.addAreaFactor = remesh->number("add_area_factor", s.remesh.addAreaFactor, Range::open(0, 10));
   s.remesh.removeDistanceFactor =
@@ -104,8 +103,6 @@ void readRemesh(const JsonView& fluid, FluidScene& s) {
   s.remesh.contactClosingFactor =
       remesh->number("contact_closing_factor", s.remesh.contactClosingFactor, Range::closed(0, 10));
   s.remesh.domainMemory = remesh->boolean("domain_memory", s.remesh.domainMemory);
-  s.remesh.boundaryConstraints = remesh->boolean("boundary_constraints", s.remesh.boundaryConstraints);
-  s.remesh.insideAlpha = remesh->number("inside_alpha", s.remesh.insideAlpha, Range::closed(1.0, 10.0));
   s.remesh.conserveArea = remesh->boolean("conserve_area", s.remesh.conserveArea);
   if (auto domain = remesh->optionalObject("domain")) {
     domain->allowOnly({"min", "max"});
@@ -229,12 +226,11 @@ FluidScene readFluidScene(const Json& scene) {
   s.time = readTime(root.object("time"));
   const JsonView fluid = root.object("fluid");
   fluid.allowOnly({"solver", "scheme", "split_preconditioner", "krylov", "bodies", "walls", "gravity", "surface_pressure", "wall_slip", "picard", "alpha",
-                   "free_surface", "volume_correction", "contact_payback", "remesh", "probes", "target", "steady", "front"});
+                   "free_surface", "volume_correction", "remesh", "probes", "target", "steady", "front"});
   s.geometry = readFluidGeometry(fluid);
   readWallFlags(fluid, s);
   readSolver(fluid, s);
   readRemesh(fluid, s);
-  s.remesh.recordCreatedArea = s.solver.contactPayback > 0;
   readProbes(fluid, s);
   readMetrics(fluid, s);
   applyEffects(scene, s);

@@ -15,7 +15,6 @@ std::size_t Particles::add(const Vec2& pos, const Vec2& vel, double pressure, No
   bodyId.push_back(body);
   h.push_back(spacing);
   tag.push_back(id);
-  if (areaDebt.size() + 1 == x.size()) areaDebt.push_back(0.0);
   return x.size() - 1;
 }
 
@@ -43,8 +42,6 @@ void Particles::erase(const std::vector<bool>& remove) {
   compact(bodyId, remove);
   compact(h, remove);
   compact(tag, remove);
-  if (areaDebt.size() == remove.size()) compact(areaDebt, remove);
-  else areaDebt.clear();
 }
 
 }  // namespace pfsi::fluid

@@ -30,9 +30,6 @@ struct Particles {
   std::vector<int> bodyId;          ///< index of the fluid body a fluid particle came from, -1 for walls
   std::vector<double> h;            ///< target spacing at the particle, m
   std::vector<std::int64_t> tag;    ///< stable id (wall particles keep theirs: used for coupling and probes)
-  /// Contact payback (PspgSettings::contactPayback): area the remeshing created at the particle's contacts and not yet
-  /// returned by the solver, m^2. Empty until first used (then size()); 0 for new particles.
-  std::vector<double> areaDebt;
 
   std::size_t size() const { return x.size(); }
   bool isWall(std::size_t i) const { return kind[i] == NodeKind::Wall; }

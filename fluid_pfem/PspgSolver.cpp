@@ -403,11 +403,6 @@ bool PspgSolver::assemble(const Particles& particles, const FluidMesh& mesh, con
   for (std::size_t a = 0; a < particles.size(); ++a)
     for (int j = 0; j < 2; ++j)
       if (m_dofs[a].velocity[j] >= 0) m_rhs(m_dofs[a].velocity[j]) += m_dofs[a].basis.col(j).dot(loads[a]);
-  if (settings.contactPayback > 0 && particles.areaDebt.size() == particles.size())
-    // Contact payback: the area rate -r debt_a / dt at node a, on its (negated) continuity row.
-    for (std::size_t a = 0; a < particles.size(); ++a)
-      if (m_dofs[a].pressure >= 0 && mesh.inMesh[a] && !particles.isWall(a) && particles.areaDebt[a] != 0)
-        m_rhs(m_dofs[a].pressure) += dt / (settings.contactPayback + dt) * particles.areaDebt[a] / dt;
   return true;
 }
 
@@ -713,10 +708,6 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
   for (std::size_t a = 0; a < n; ++a) particles.v[a] = particles.isWall(a) ? particles.vStep[a] : v[a];
   particles.x = x;
   particles.p = p;
-  if (settings.contactPayback > 0 && particles.areaDebt.size() == n)
-    for (std::size_t a = 0; a < n; ++a)
-      if (m_dofs[a].pressure >= 0 && mesh.inMesh[a] && !particles.isWall(a))
-        particles.areaDebt[a] *= 1 - dt / (settings.contactPayback + dt);
   return result;
 }
 

@@ -78,10 +78,6 @@ struct PspgSettings {
   /// at the start of the step, A_ref the mesh area of this solver's first step. With the weak surface pressure the
   /// step then removes the fraction r of the area gained since the start (remeshing's). Not a physical term.
   double volumeCorrection = 0;
-  /// Contact payback r in [0, 1], off (0) by default: each meshed node a with a pressure unknown returns the fraction r
-  /// of its Particles::areaDebt per step, a source -r debt_a / dt in its continuity row (the momentum rows unchanged,
-  /// so the wall force is still -dP/dt + weight); the debt falls by that fraction when the step converges.
-  double contactPayback = 0;
 };
 
 /// Cost of the parts of one step, seconds.

@@ -1,15 +1,11 @@
 #include "fluid_pfem/Remesher.hpp"
 
-#include <CGAL/Constrained_Delaunay_triangulation_2.h>
-#include <CGAL/Constrained_triangulation_face_base_2.h>
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -20,21 +16,12 @@ namespace pfsi::fluid {
 
 namespace {
 
-double g_diagInsideRejected = 0, g_diagInsideAlpha = 0, g_diagInsideWall = 0;
-
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = Kernel::Point_2;
 using VertexBase = CGAL::Triangulation_vertex_base_with_info_2<unsigned, Kernel>;
 using FaceBase = CGAL::Triangulation_face_base_with_info_2<int, Kernel>;
 using Tds = CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>;
 using Delaunay = CGAL::Delaunay_triangulation_2<Kernel, Tds>;
-// boundaryConstraints: the same vertices and face info on a constrained Delaunay triangulation whose constraints
-// may touch but not properly cross (crossing pairs are filtered out before insertion).
-using ConstrainedFaceBase =
-    CGAL::Triangulation_face_base_with_info_2<int, Kernel, CGAL::Constrained_triangulation_face_base_2<Kernel>>;
-using ConstrainedTds = CGAL::Triangulation_data_structure_2<VertexBase, ConstrainedFaceBase>;
-using ConstrainedDelaunay = CGAL::Constrained_Delaunay_triangulation_2<
-    Kernel, ConstrainedTds, CGAL::No_constraint_intersection_requiring_constructions_tag>;
 
 double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -182,11 +169,6 @@ class PreviousDomain {
 /// Buffers reused from one remesh to the next (no per-step allocation once warmed up).
 struct Workspace {
   Delaunay triangulation;
-  ConstrainedDelaunay constrained;
-  std::vector<std::array<int, 2>> constraints;        ///< boundaryConstraints: the previous boundary, this step's indices
-  std::vector<std::pair<int, double>> created;        ///< recordCreatedArea: (fluid node, area) of this remesh
-  std::vector<std::array<int, 3>> splitEdges;         ///< surface edges split this step: (a, b, midpoint)
-  std::vector<ConstrainedDelaunay::Vertex_handle> handles;  ///< per particle: its vertex in `constrained`
   std::vector<std::pair<Point, unsigned>> points;
   std::vector<bool> remove;
   std::vector<bool> surface;  ///< per particle: exposed in the previous mesh (see exposed())
@@ -340,7 +322,6 @@ std::pair<int, int> addNodes(Particles& particles, const FluidMesh& mesh, const 
     const Vec2 x = 0.5 * (particles.x[a] + particles.x[b]);
     particles.add(x, 0.5 * (particles.v[a] + particles.v[b]), 0.5 * (particles.p[a] + particles.p[b]),
                   NodeKind::Fluid, -1, particles.bodyId[a], he, nextTag++);
-    ws.splitEdges.push_back({a, b, static_cast<int>(particles.size()) - 1});
     ++onSurface;
   }
   return {added, onSurface};
@@ -460,26 +441,16 @@ double contactGap(const Particles& particles, int a, int b, int c, double lookah
 /// inside the fluid: below the mesh resolution, and once flagged free surface it would never be refilled by node
 /// addition, so it would be a permanent loss of area). Then boundary edges (kept face next to an infinite or
 /// dropped one), free-surface and in-mesh flags. Returns the number of voids filled.
-template <class Triangulation>
-int extractMesh(const Particles& particles, Triangulation& dt, const RemeshSettings& settings,
+int extractMesh(const Particles& particles, Delaunay& dt, const RemeshSettings& settings,
                 const std::vector<bool>& previousSurface,
                 const std::vector<std::array<std::int64_t, 3>>& previousSurfaceTriangles,
-                const PreviousDomain& previousDomain, FluidMesh& mesh, RemeshStats& stats, double stepDt,
-                std::vector<std::pair<int, double>>* created) {
+                const PreviousDomain& previousDomain, FluidMesh& mesh, RemeshStats& stats, double stepDt) {
   enum : int { WallOnly = -1, Rejected = 0, Kept = 1, Filled = 2 };
-  const auto credit = [&](int a, int b, int c, double area) {
-    if (!created) return;
-    const int fluid = int(!particles.isWall(a)) + int(!particles.isWall(b)) + int(!particles.isWall(c));
-    for (int k : {a, b, c})
-      if (!particles.isWall(k)) created->push_back({k, area / fluid});
-  };
   const std::size_t n = particles.size();
   mesh.clear();
   mesh.freeSurface.assign(n, false);
   mesh.inMesh.assign(n, false);
-  const auto node = [](typename Triangulation::Face_handle f, int k) {
-    return static_cast<int>(f->vertex(k)->info());
-  };
+  const auto node = [](Delaunay::Face_handle f, int k) { return static_cast<int>(f->vertex(k)->info()); };
   for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
     const int a = node(f, 0), b = node(f, 1), c = node(f, 2);
     if (particles.isWall(a) && particles.isWall(b) && particles.isWall(c)) {
@@ -489,19 +460,6 @@ int extractMesh(const Particles& particles, Triangulation& dt, const RemeshSetti
     const double he = (particles.h[a] + particles.h[b] + particles.h[c]) / 3.0;
     const double radius = circumradius(particles.x[a], particles.x[b], particles.x[c]);
     double limit = settings.alpha;
-    const auto longestEdge = [&]() {
-      return std::max({(particles.x[a] - particles.x[b]).norm(), (particles.x[b] - particles.x[c]).norm(),
-                       (particles.x[c] - particles.x[a]).norm()});
-    };
-    if (settings.boundaryConstraints && settings.insideAlpha > settings.alpha && radius > settings.alpha * he &&
-        longestEdge() <= std::sqrt(3.0) * settings.insideAlpha * he &&
-        std::abs(signedArea(particles.x[a], particles.x[b], particles.x[c])) >=
-            ((particles.isWall(a) || particles.isWall(b) || particles.isWall(c)) ? 1e-6 : 0.01) * he * he &&
-        !previousDomain.empty() && previousDomain.contains((particles.x[a] + particles.x[b] + particles.x[c]) / 3.0)) {
-      // Constrained: a face of the previous domain keeps its area up to the looser insideAlpha (separation).
-      f->info() = Kept;
-      continue;
-    }
     if (radius <= settings.alpha * he && !previousSurface.empty() &&
         (previousSurface[a] || previousSurface[b] || previousSurface[c])) {
       const bool allExposed = previousSurface[a] && previousSurface[b] && previousSurface[c];
@@ -522,7 +480,6 @@ int extractMesh(const Particles& particles, Triangulation& dt, const RemeshSetti
             limit = settings.contactAlpha;
           if (radius <= limit * he) {
             const double area = std::abs(signedArea(particles.x[a], particles.x[b], particles.x[c]));
-            credit(a, b, c, area);
             stats.contactArea += area;
             if (particles.isWall(a) || particles.isWall(b) || particles.isWall(c)) stats.contactAreaWall += area;
           }
@@ -553,32 +510,11 @@ int extractMesh(const Particles& particles, Triangulation& dt, const RemeshSetti
     if (enclosed) {
       f->info() = Filled;
       ++filled;
-      const double area = std::abs(signedArea(particles.x[node(f, 0)], particles.x[node(f, 1)], particles.x[node(f, 2)]));
-      stats.filledArea += area;
-      credit(node(f, 0), node(f, 1), node(f, 2), area);
+      stats.filledArea += std::abs(signedArea(particles.x[node(f, 0)], particles.x[node(f, 1)], particles.x[node(f, 2)]));
     }
   }
   for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
     if (f->info() < Kept) {
-      if (f->info() == Rejected && !previousDomain.empty()) {
-        const int a = node(f, 0), b = node(f, 1), c = node(f, 2);
-        if (previousDomain.contains((particles.x[a] + particles.x[b] + particles.x[c]) / 3.0)) {
-          const double ar = std::abs(signedArea(particles.x[a], particles.x[b], particles.x[c]));
-          credit(a, b, c, -ar);  // a face of the previous domain lost: area to give back
-          g_diagInsideRejected += ar;
-          const double he = (particles.h[a] + particles.h[b] + particles.h[c]) / 3.0;
-          const double radius = circumradius(particles.x[a], particles.x[b], particles.x[c]);
-          if (radius > settings.alpha * he) g_diagInsideAlpha += ar;
-          if (particles.isWall(a) || particles.isWall(b) || particles.isWall(c)) {
-            g_diagInsideWall += ar;
-            if (std::getenv("PFSI_BCFACES"))
-              std::fprintf(stderr, "FACE walls %d longest %.3f area %.4f radius %.3f area_he2 %.4f\n",
-                           int(particles.isWall(a)) + int(particles.isWall(b)) + int(particles.isWall(c)),
-                           std::max({(particles.x[a] - particles.x[b]).norm(), (particles.x[b] - particles.x[c]).norm(),
-                                     (particles.x[c] - particles.x[a]).norm()}) / he, ar / (he * he), radius / he, ar / (he * he));
-          }
-        }
-      }
       f->info() = -1;
       continue;
     }
@@ -592,7 +528,7 @@ int extractMesh(const Particles& particles, Triangulation& dt, const RemeshSetti
     for (int k = 0; k < 3; ++k) {
       const auto nb = f->neighbor(k);
       if (!dt.is_infinite(nb) && nb->info() >= 0) continue;
-      const int a = node(f, Triangulation::ccw(k)), b = node(f, Triangulation::cw(k));
+      const int a = node(f, Delaunay::ccw(k)), b = node(f, Delaunay::cw(k));
       mesh.boundaryEdges.push_back({a, b});
       if (!(particles.isWall(a) && particles.isWall(b))) mesh.freeSurface[a] = mesh.freeSurface[b] = true;
     }
@@ -637,61 +573,6 @@ double redistributeArea(Particles& particles, const FluidMesh& mesh, double targ
   return applied;
 }
 
-/// boundaryConstraints: drop both edges of every pair that properly crosses (the surfaces moved through each other
-/// within the step; CGAL would need a new vertex there). Touching, collinear overlaps and an end on another edge
-/// need no construction and are kept. Edges bucketed by midpoint on a grid of cell = the longest edge, so crossing
-/// edges are in neighbouring cells. Returns the number dropped.
-int dropCrossingConstraints(const Particles& particles, std::vector<std::array<int, 2>>& edges) {
-  if (edges.size() < 2) return 0;
-  const auto point = [&](int i) { return Point(particles.x[i].x(), particles.x[i].y()); };
-  double cell = 0;
-  Vec2 lo(std::numeric_limits<double>::max(), std::numeric_limits<double>::max()), hi = -lo;
-  for (const auto& e : edges) {
-    cell = std::max(cell, (particles.x[e[1]] - particles.x[e[0]]).norm());
-    for (int k : e) {
-      lo = lo.cwiseMin(particles.x[k]);
-      hi = hi.cwiseMax(particles.x[k]);
-    }
-  }
-  cell = std::max({cell, (hi - lo).maxCoeff() / 4096.0, 1e-300});
-  const int nx = static_cast<int>((hi.x() - lo.x()) / cell) + 1, ny = static_cast<int>((hi.y() - lo.y()) / cell) + 1;
-  std::vector<int> start(static_cast<std::size_t>(nx) * ny + 1, 0), items(edges.size()), home(edges.size());
-  for (std::size_t k = 0; k < edges.size(); ++k) {
-    const Vec2 mid = 0.5 * (particles.x[edges[k][0]] + particles.x[edges[k][1]]);
-    const int ci = std::clamp(static_cast<int>((mid.x() - lo.x()) / cell), 0, nx - 1);
-    const int cj = std::clamp(static_cast<int>((mid.y() - lo.y()) / cell), 0, ny - 1);
-    home[k] = cj * nx + ci;
-    ++start[home[k] + 1];
-  }
-  for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
-  std::vector<int> fill(start.begin(), start.end() - 1);
-  for (std::size_t k = 0; k < edges.size(); ++k) items[fill[home[k]]++] = static_cast<int>(k);
-  std::vector<char> drop(edges.size(), 0);
-  for (std::size_t k = 0; k < edges.size(); ++k) {
-    const int a = edges[k][0], b = edges[k][1];
-    const int ci = home[k] % nx, cj = home[k] / nx;
-    for (int j = std::max(cj - 1, 0); j <= std::min(cj + 1, ny - 1); ++j)
-      for (int i = std::max(ci - 1, 0); i <= std::min(ci + 1, nx - 1); ++i)
-        for (int q = start[j * nx + i]; q < start[j * nx + i + 1]; ++q) {
-          const int m = items[q];
-          if (m <= static_cast<int>(k)) continue;
-          const int c = edges[m][0], d = edges[m][1];
-          if (c == a || c == b || d == a || d == b) continue;
-          const int o1 = CGAL::orientation(point(a), point(b), point(c));
-          const int o2 = CGAL::orientation(point(a), point(b), point(d));
-          const int o3 = CGAL::orientation(point(c), point(d), point(a));
-          const int o4 = CGAL::orientation(point(c), point(d), point(b));
-          if (o1 * o2 < 0 && o3 * o4 < 0) drop[k] = drop[m] = 1;
-        }
-  }
-  std::size_t write = 0;
-  for (std::size_t k = 0; k < edges.size(); ++k)
-    if (!drop[k]) edges[write++] = edges[k];
-  const int dropped = static_cast<int>(edges.size() - write);
-  edges.resize(write);
-  return dropped;
-}
-
 }  // namespace
 
 double signedArea(const Vec2& a, const Vec2& b, const Vec2& c) {
@@ -729,25 +610,7 @@ RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& 
   }
   std::pair<int, int> added{0, 0};
   ws.nodeArea.clear();
-  ws.splitEdges.clear();
   if (settings.addRemoveNodes && haveMesh) added = addNodes(particles, mesh, settings, ws);
-  // The previous boundary as constraints (indices before removal): split edges as their two halves (addNodes
-  // splits boundary edges in their order).
-  ws.constraints.clear();
-  if (settings.boundaryConstraints && haveMesh) {
-    std::size_t split = 0;
-    for (const auto& e : mesh.boundaryEdges) {
-      // Free-surface edges only: an edge with a wall node is a contact line, which slides along the wall.
-      if (particles.isWall(e[0]) || particles.isWall(e[1])) continue;
-      if (split < ws.splitEdges.size() && ws.splitEdges[split][0] == e[0] && ws.splitEdges[split][1] == e[1]) {
-        ws.constraints.push_back({e[0], ws.splitEdges[split][2]});
-        ws.constraints.push_back({ws.splitEdges[split][2], e[1]});
-        ++split;
-      } else {
-        ws.constraints.push_back(e);
-      }
-    }
-  }
   stats.added = added.first + added.second;
   const std::size_t n = particles.size();
   ws.surface.assign(n, false);
@@ -760,62 +623,12 @@ RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& 
     if (ws.remove[i]) stats.areaDropped += ws.nodeArea[i];
   if (settings.addRemoveNodes) stats.removed = flagTooClose(particles, ws.surface, settings, ws.grid, ws.remove, ws.nodeArea, stats.absorbed);
   if (stats.removed + stats.droppedOutside > 0) {
-    if (!stats.absorbed.empty() || !ws.constraints.empty()) {
+    if (!stats.absorbed.empty()) {
       std::vector<int> newIndex(n, -1);
       int next = 0;
       for (std::size_t i = 0; i < n; ++i)
         if (!ws.remove[i]) newIndex[i] = next++;
       for (WallAbsorption& w : stats.absorbed) w.wallParticle = newIndex[w.wallParticle];
-      // Constraints of removed nodes go: the boundary there is the alpha test's again.
-      std::size_t write = 0;
-      for (const auto& e : ws.constraints)
-        if (newIndex[e[0]] >= 0 && newIndex[e[1]] >= 0) ws.constraints[write++] = {newIndex[e[0]], newIndex[e[1]]};
-      ws.constraints.resize(write);
-    }
-    if (settings.recordCreatedArea && haveMesh) {
-      particles.areaDebt.resize(n, 0.0);
-      // A removed boundary node's own change of the domain (the chord prev -> next replaces prev -> i -> next on
-      // the counter-clockwise boundary: -signedArea(prev, i, next), < 0 at a crest) goes to prev and next; then
-      // each removed node hands its debt to its nearest kept fluid neighbour in the previous mesh.
-      std::vector<int> nextOf(n, -1), prevOf(n, -1);
-      for (const auto& e : mesh.boundaryEdges) {
-        nextOf[e[0]] = nextOf[e[0]] == -1 ? e[1] : -2;
-        prevOf[e[1]] = prevOf[e[1]] == -1 ? e[0] : -2;
-      }
-      for (std::size_t i = 0; i < n; ++i) {
-        if (!ws.remove[i] || particles.isWall(i) || nextOf[i] < 0 || prevOf[i] < 0) continue;
-        const int a = prevOf[i], b = nextOf[i];
-        const double change = -signedArea(particles.x[a], particles.x[i], particles.x[b]);
-        const int fluid = int(!particles.isWall(a)) + int(!particles.isWall(b));
-        if (fluid == 0) continue;
-        for (int k : {a, b})
-          if (!particles.isWall(k)) particles.areaDebt[k] += change / fluid;
-        stats.createdArea += change;
-      }
-      std::vector<int> recipient(n, -1);
-      std::vector<double> best(n, std::numeric_limits<double>::infinity());
-      for (const auto& t : mesh.triangles)
-        for (int i : t) {
-          if (!ws.remove[i] || particles.areaDebt[i] == 0) continue;
-          for (int k : t) {
-            if (k == i || ws.remove[k] || particles.isWall(k)) continue;
-            const double d = (particles.x[k] - particles.x[i]).squaredNorm();
-            if (d < best[i]) {
-              best[i] = d;
-              recipient[i] = k;
-            }
-          }
-        }
-      for (std::size_t i = 0; i < n; ++i) {
-        if (!ws.remove[i] || particles.areaDebt[i] == 0) continue;
-        if (recipient[i] >= 0)
-          particles.areaDebt[recipient[i]] += particles.areaDebt[i];
-        else
-          stats.debtDropped += particles.areaDebt[i];
-      }
-    } else if (particles.areaDebt.size() == n) {
-      for (std::size_t i = 0; i < n; ++i)
-        if (ws.remove[i]) stats.debtDropped += particles.areaDebt[i];
     }
     particles.erase(ws.remove);
     std::size_t kept = 0;
@@ -832,67 +645,16 @@ RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& 
   for (std::size_t i = 0; i < particles.size(); ++i)
     if (isFinite(particles.x[i]))
       ws.points.emplace_back(Point(particles.x[i].x(), particles.x[i].y()), static_cast<unsigned>(i));
-  bool constrained = false;
-  if (!ws.constraints.empty()) {
-    ws.constrained.clear();
-    ws.constrained.insert(ws.points.begin(), ws.points.end());
-    stats.merged = static_cast<int>(ws.points.size() - ws.constrained.number_of_vertices());
-    ws.handles.assign(particles.size(), ConstrainedDelaunay::Vertex_handle());
-    for (auto v = ws.constrained.finite_vertices_begin(); v != ws.constrained.finite_vertices_end(); ++v)
-      ws.handles[v->info()] = v;
-    // A merged duplicate has no vertex of its own: its constraints go.
-    std::size_t write = 0;
-    for (const auto& e : ws.constraints)
-      if (e[0] != e[1] && ws.handles[e[0]] != ConstrainedDelaunay::Vertex_handle() &&
-          ws.handles[e[1]] != ConstrainedDelaunay::Vertex_handle() && ws.handles[e[0]]->info() == static_cast<unsigned>(e[0]) &&
-          ws.handles[e[1]]->info() == static_cast<unsigned>(e[1]))
-        ws.constraints[write++] = e;
-    ws.constraints.resize(write);
-    stats.constraintsCrossing = dropCrossingConstraints(particles, ws.constraints);
-    try {
-      for (const auto& e : ws.constraints) ws.constrained.insert_constraint(ws.handles[e[0]], ws.handles[e[1]]);
-      constrained = true;
-      stats.constraints = static_cast<int>(ws.constraints.size());
-    } catch (const std::exception&) {
-      stats.constraintFallbacks = 1;  // plain Delaunay below
-    }
-  }
-  if (!constrained) {
-    ws.triangulation.clear();
-    ws.triangulation.insert(ws.points.begin(), ws.points.end());
-    stats.merged = static_cast<int>(ws.points.size() - ws.triangulation.number_of_vertices());
-  }
+  ws.triangulation.clear();
+  ws.triangulation.insert(ws.points.begin(), ws.points.end());
+  stats.merged = static_cast<int>(ws.points.size() - ws.triangulation.number_of_vertices());
   stats.triangulationSeconds = secondsSince(start);
 
   start = std::chrono::steady_clock::now();
-  ws.created.clear();
-  std::vector<std::pair<int, double>>* created = settings.recordCreatedArea && haveMesh ? &ws.created : nullptr;
-  stats.voidsFilled = constrained ? extractMesh(particles, ws.constrained, settings, ws.surface, ws.surfaceTriangles,
-                                                ws.previousDomain, mesh, stats, dt, created)
-                                  : extractMesh(particles, ws.triangulation, settings, ws.surface, ws.surfaceTriangles,
-                                                ws.previousDomain, mesh, stats, dt, created);
-  if (settings.recordCreatedArea) {
-    particles.areaDebt.resize(particles.size(), 0.0);
-    for (const auto& [k, area] : ws.created) {
-      particles.areaDebt[k] += area;
-      stats.createdArea += area;
-    }
-  }
+  stats.voidsFilled = extractMesh(particles, ws.triangulation, settings, ws.surface, ws.surfaceTriangles,
+                                  ws.previousDomain, mesh, stats, dt);
   stats.alphaShapeSeconds = secondsSince(start);
   stats.areaUncorrected = meshArea(particles, mesh);
-  if (std::getenv("PFSI_BCDIAG"))
-    std::fprintf(stderr, "BCDIAG %d %d %d %d %d %.6e %.6e %d %.6e %.6e %.6e %.6e %.6e\n", stats.constraints, stats.constraintsCrossing,
-                 stats.constraintFallbacks, stats.removed, stats.added, stats.areaBefore, stats.areaUncorrected,
-                 stats.voidsFilled, g_diagInsideRejected, g_diagInsideAlpha, g_diagInsideWall, stats.contactArea, stats.filledArea);
-  if (std::getenv("PFSI_BCDIAG")) {
-    double debt = 0, flying = 0;
-    for (std::size_t i = 0; i < particles.areaDebt.size(); ++i) {
-      debt += particles.areaDebt[i];
-      if (i < mesh.inMesh.size() && !mesh.inMesh[i]) flying += particles.areaDebt[i];
-    }
-    std::fprintf(stderr, "DEBT %.6e %.6e %.6e %.6e\n", stats.createdArea, stats.debtDropped, debt, flying);
-  }
-  g_diagInsideRejected = g_diagInsideAlpha = g_diagInsideWall = 0;
   if (settings.conserveArea && haveMesh && stats.areaBefore > 0) {
     start = std::chrono::steady_clock::now();
     stats.areaCorrection = redistributeArea(particles, mesh, stats.areaBefore - stats.areaDropped, 0.05, ws.gradient);

@@ -33,16 +33,6 @@ struct RemeshSettings {
   double contactDistanceFactor = 0;
   double contactClosingFactor = 1.0;
   bool domainMemory = false;        ///< a new face at the surface is fluid only if its centroid was (else contact rule)
-  /// The previous mesh's boundary edges (split at this step's surface midpoints; those of removed nodes dropped, and
-  /// both of any pair that now cross) are constraints of the triangulation (CGAL constrained Delaunay): where the
-  /// boundary keeps its nodes, the new faces cannot straddle it, so the re-triangulation keeps the previous domain
-  /// (with domainMemory: exactly, up to contacts, alpha rejections and removals). Off by default.
-  bool boundaryConstraints = false;
-  /// With boundaryConstraints and domainMemory: a face inside the previous domain is kept up to this alpha (>= alpha).
-  double insideAlpha = 1.2;
-  /// Record the area of kept contact faces (outside the previous domain) and filled voids as Particles::areaDebt of
-  /// their fluid vertices (for the solver's contact payback).
-  bool recordCreatedArea = false;
   bool addRemoveNodes = true;
   /// Conservative redistribution (off by default): after remeshing, move the boundary fluid nodes along the area
   /// gradient (least-squares, <= 0.05 h per step) so that the mesh area equals the previous mesh's area at the same
@@ -61,11 +51,6 @@ struct WallAbsorption {
 };
 
 struct RemeshStats {
-  double createdArea = 0;           ///< recordCreatedArea: area added to the debts this remesh, m^2
-  double debtDropped = 0;           ///< recordCreatedArea: debt of removed particles, m^2
-  int constraints = 0;              ///< boundaryConstraints: edges inserted as constraints
-  int constraintsCrossing = 0;      ///< boundaryConstraints: edges left out because they crossed another
-  int constraintFallbacks = 0;      ///< boundaryConstraints: 1 if CGAL refused the constraints (plain Delaunay used)
   double triangulationSeconds = 0;  ///< CGAL Delaunay insertion
   double alphaShapeSeconds = 0;     ///< alpha test + boundary/free-surface detection
   double addRemoveSeconds = 0;
