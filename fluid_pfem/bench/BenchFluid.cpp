@@ -2,7 +2,7 @@
 // (issue 3 "Speed"; docs/performance.md "Fluid"). Column W x 2W (W = 0.146 m) at the left wall of a tank 4W
 // wide; h chosen so that the column holds about N particles; dt = 1e-3 s scaled with h.
 //
-//   bench_fluid [--sizes 1000,4000,16000,64000] [--steps 5] [--remesh-only]
+//   bench_fluid [--sizes 1000,4000,16000,64000] [--steps 5] [--rounds 1] [--remesh-only]
 //               [--solver monolithic|fractional_step|compact|lumped_schur|split|both|all]
 //               (both = default: monolithic and the default fractional step side by side; split = the fractional
 //               step with its three pressure operators, fluid.split_preconditioner compact / lumped_schur /
@@ -16,6 +16,9 @@
 // step; peak memory (getrusage of that process); and the growth exponent of the step time fitted over the sizes
 // (least squares on log t = a + b log N). All step times are CPU time of the process (the machine is shared: wall
 // time mostly measures the load); the remesher's own wall-clock split is rescaled to the CPU time of the remesh.
+// --rounds R repeats the whole sweep R times, round-robin (each round all sizes and solvers in turn), and shows for each
+// size and solver the round with the smallest step time (the least disturbed by the machine's other load), with the
+// exponents of every round so that their spread is seen.
 // --flow runs the classic dam break (h = W/20 unless --h, dt = 1e-3 s) for SECONDS and splits the fluid-area
 // change of every step into the part made by the solver's motion (old connectivity on the moved particles) and
 // the part made by remeshing, the latter into the alpha shape alone (same particles, no addition/removal) and
@@ -264,6 +267,7 @@ int runFlow(double endTime, double h, FluidScheme scheme) {
 int main(int argc, char** argv) {
   std::vector<long> sizes = {1000, 4000, 16000, 64000};
   int steps = 5;
+  int rounds = 1;
   bool remeshOnly = false;
   const Variant monolithic{FluidScheme::Monolithic, SplitPreconditioner::SurfaceSchur};
   const Variant split{FluidScheme::FractionalStep, SplitPreconditioner::SurfaceSchur};
@@ -283,6 +287,7 @@ int main(int argc, char** argv) {
     }
     if (arg == "--sizes" && i + 1 < argc) sizes = parseSizes(argv[++i]);
     else if (arg == "--steps" && i + 1 < argc) steps = std::max(1, std::atoi(argv[++i]));
+    else if (arg == "--rounds" && i + 1 < argc) rounds = std::max(1, std::atoi(argv[++i]));
     else if (arg == "--remesh-only") remeshOnly = true;
     else if (arg == "--solver" && i + 1 < argc) {
       const std::string name = argv[++i];
@@ -300,7 +305,7 @@ int main(int argc, char** argv) {
       }
     } else {
       std::fprintf(stderr,
-                   "usage: bench_fluid [--sizes 1000,4000,16000,64000] [--steps 5] [--remesh-only]"
+                   "usage: bench_fluid [--sizes 1000,4000,16000,64000] [--steps 5] [--rounds 1] [--remesh-only]"
                    " [--solver monolithic|fractional_step|compact|lumped_schur|split|both|all]\n"
                    "       bench_fluid --flow SECONDS [--h H] [--solver monolithic|fractional_step]\n");
       return 2;
@@ -332,10 +337,27 @@ int main(int argc, char** argv) {
   std::vector<Variant> schemes = solverChoice;
   if (remeshOnly) schemes = {monolithic};
   std::vector<std::vector<Row>> rowsByScheme(schemes.size());
-  for (const long target : sizes)
-    for (std::size_t k = 0; k < schemes.size(); ++k) rowsByScheme[k].push_back(measure(target, schemes[k]));
+  // Per scheme and round: the step (or remesh) times over the sizes, for the exponent of each round.
+  std::vector<std::vector<std::vector<double>>> roundTimes(schemes.size(), std::vector<std::vector<double>>(rounds));
+  const auto timeOf = [&](const Row& r) {
+    return remeshOnly ? r.triangulation + r.alphaShape + r.addRemove : r.step;
+  };
+  for (int round = 0; round < rounds; ++round)
+    for (std::size_t i = 0; i < sizes.size(); ++i)
+      for (std::size_t k = 0; k < schemes.size(); ++k) {
+        const Row r = measure(sizes[i], schemes[k]);
+        roundTimes[k][round].push_back(timeOf(r));
+        if (round == 0)
+          rowsByScheme[k].push_back(r);
+        else if (r.failures == 0 && (rowsByScheme[k][i].failures != 0 || timeOf(r) < timeOf(rowsByScheme[k][i])))
+          rowsByScheme[k][i] = r;
+      }
 
-  std::printf("dam break, %d step(s) per size, CPU ms per step (medians)\n", steps);
+  if (rounds > 1)
+    std::printf("dam break, %d step(s) per size, CPU ms per step (medians over the steps; per size the fastest of %d "
+                "rounds)\n", steps, rounds);
+  else
+    std::printf("dam break, %d step(s) per size, CPU ms per step (medians)\n", steps);
   for (std::size_t k = 0; k < schemes.size(); ++k) {
     std::printf("%s%s\n", remeshOnly ? "remeshing only" : "solver ", remeshOnly ? "" : variantName(schemes[k]));
     std::printf("%9s %8s %8s %8s %8s %8s %7s", "particles", "triang", "alpha", "add/rm", "remesh", "bareDT", "ratio");
@@ -359,6 +381,11 @@ int main(int argc, char** argv) {
       std::printf("growth exponent (t ~ N^b): remesh b = %.2f", growthExponent(n, remeshTimes));
       if (!remeshOnly) std::printf(", full step b = %.2f", growthExponent(n, stepTimes));
       std::printf("\n");
+      if (rounds > 1) {
+        std::printf("%s exponent of each round:", remeshOnly ? "remesh" : "full step");
+        for (const auto& times : roundTimes[k]) std::printf(" %.2f", growthExponent(n, times));
+        std::printf("\n");
+      }
     }
   }
   // Each variant's step time against the last one's (the default fractional step in `both`, `split` and `all`).
