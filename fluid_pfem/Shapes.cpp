@@ -1,6 +1,7 @@
 #include "fluid_pfem/Shapes.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "common/Error.hpp"
@@ -310,17 +311,58 @@ void buildParticles(const FluidGeometry& g, Particles& particles) {
       particles.add(p, g.walls[k].velocity, 0.0, NodeKind::Wall, static_cast<int>(k), -1, hMin, tag++);
     }
   }
+  // Wall segments bucketed by bounding box on a grid of cell = the largest spacing: a body point only tests the
+  // segments of its cell (a segment within 0.5 h of it has its box within 0.5 h of the point, inside the 3 x 3
+  // cells around it). The same predicate as testing every segment, in O(N) instead of O(N x wall points).
+  double hMax = 0;
+  for (const FluidBody& b : g.bodies) hMax = std::max(hMax, b.h);
+  std::vector<std::array<Vec2, 2>> segments;
+  for (const auto& wall : walls)
+    for (std::size_t s = 0; s + 1 < wall.size(); ++s) segments.push_back({wall[s], wall[s + 1]});
+  Vec2 lo(std::numeric_limits<double>::max(), std::numeric_limits<double>::max()), hi = -lo;
+  for (const auto& seg : segments)
+    for (const Vec2& q : seg) {
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+  const double cell = std::max({hMax, (hi - lo).maxCoeff() / 4096.0, 1e-300});
+  const int nx = segments.empty() ? 0 : static_cast<int>((hi.x() - lo.x()) / cell) + 1;
+  const int ny = segments.empty() ? 0 : static_cast<int>((hi.y() - lo.y()) / cell) + 1;
+  const auto cellIndex = [&](double v, double origin, int count) {
+    return std::clamp(static_cast<int>(std::floor((v - origin) / cell)), 0, count - 1);
+  };
+  std::vector<int> start(static_cast<std::size_t>(nx) * ny + 1, 0), items;
+  const auto forCells = [&](const std::array<Vec2, 2>& seg, auto&& f) {
+    const Vec2 a = seg[0].cwiseMin(seg[1]), b = seg[0].cwiseMax(seg[1]);
+    for (int j = cellIndex(a.y(), lo.y(), ny); j <= cellIndex(b.y(), lo.y(), ny); ++j)
+      for (int i = cellIndex(a.x(), lo.x(), nx); i <= cellIndex(b.x(), lo.x(), nx); ++i) f(j * nx + i);
+  };
+  for (const auto& seg : segments) forCells(seg, [&](int c) { ++start[c + 1]; });
+  for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
+  items.resize(start.empty() ? 0 : start.back());
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (std::size_t k = 0; k < segments.size(); ++k)
+      forCells(segments[k], [&](int c) { items[fill[c]++] = static_cast<int>(k); });
+  }
+  const auto nearWall = [&](const Vec2& p, double distance) {
+    if (segments.empty()) return false;
+    // Outside the grid by more than a cell: no segment is within distance <= cell / 2.
+    if (p.x() < lo.x() - cell || p.y() < lo.y() - cell || p.x() > hi.x() + cell || p.y() > hi.y() + cell) return false;
+    const int ci = cellIndex(p.x(), lo.x(), nx), cj = cellIndex(p.y(), lo.y(), ny);
+    for (int j = std::max(cj - 1, 0); j <= std::min(cj + 1, ny - 1); ++j)
+      for (int i = std::max(ci - 1, 0); i <= std::min(ci + 1, nx - 1); ++i)
+        for (int q = start[j * nx + i]; q < start[j * nx + i + 1]; ++q)
+          if (segmentDistance(p, segments[items[q]][0], segments[items[q]][1]) < distance) return true;
+    return false;
+  };
   for (std::size_t i = 0; i < g.bodies.size(); ++i) {
     const FluidBody& b = g.bodies[i];
     for (const Vec2& p : bodyPoints(b)) {
       for (std::size_t j = 0; j < i; ++j)
         PFSI_CHECK(!bodyContains(g.bodies[j], p, 0.5 * b.h), "fluid.bodies[" + std::to_string(i) + "]",
                    "overlaps fluid.bodies[" + std::to_string(j) + "]");
-      bool onWall = false;
-      for (const auto& wall : walls)
-        for (std::size_t s = 0; s + 1 < wall.size() && !onWall; ++s)
-          onWall = segmentDistance(p, wall[s], wall[s + 1]) < 0.5 * b.h;
-      if (!onWall) particles.add(p, b.velocity, 0.0, NodeKind::Fluid, -1, static_cast<int>(i), b.h, tag++);
+      if (!nearWall(p, 0.5 * b.h)) particles.add(p, b.velocity, 0.0, NodeKind::Fluid, -1, static_cast<int>(i), b.h, tag++);
     }
   }
 }

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include "common/Error.hpp"
@@ -176,6 +177,63 @@ TEST(Shapes, ReadsSceneAndBuildsDamBreakParticles) {
   // Column area plus the two wall-foot wedges of about h^2 / 2 each (RemesherTest, WallFootTriangles...); the
   // floor's wall spacing (0.584 m in ceil(0.584 / h) intervals) need not align with the fluid lattice.
   EXPECT_NEAR(meshArea(p, mesh), 0.146 * 0.292 + 0.0073 * 0.0073, 0.5 * 0.0073 * 0.0073);
+}
+
+TEST(Shapes, FluidPointsNearAWallAreLeftToItAsByTestingEverySegment) {
+  // buildParticles drops the body points within h/2 of a wall using a grid of the wall segments; the result must be
+  // that of testing every segment. Two bodies (spacings 0.01 and 0.02) under a floor, a slanted polyline and an arc
+  // that pass close to their points; points within 1e-9 of the threshold are not compared (round-off of distance).
+  FluidGeometry g;
+  FluidBody block = makeBody(ShapeKind::Rectangle, 0.01);
+  block.center = {0, 0.048};  // its bottom lattice row 0.003 above the floor: dropped
+  block.angle = 0;
+  block.width = 0.2;
+  block.height = 0.1;
+  FluidBody drop = makeBody(ShapeKind::Circle, 0.02);
+  drop.center = {0.5, 0.3};
+  drop.radius = 0.1;
+  g.bodies = {block, drop};
+  WallSpec floor;
+  floor.points = {{-0.4, 0.0}, {0.8, 0.0}};
+  floor.spacing = 0.01;
+  WallSpec slant;
+  slant.points = {{0.104, 0.0}, {0.2, 0.12}, {0.37, 0.2}};
+  slant.spacing = 0.01;
+  WallSpec arc;
+  arc.kind = WallKind::Arc;
+  arc.center = {0.5, 0.3};
+  arc.radius = 0.107;
+  arc.startAngle = 0.2;
+  arc.endAngle = 2.0;
+  arc.spacing = 0.01;
+  g.walls = {floor, slant, arc};
+  Particles particles;
+  buildParticles(g, particles);
+  std::set<std::pair<long, long>> kept;
+  const auto key = [](const Vec2& x) { return std::make_pair(std::lround(x.x() * 1e7), std::lround(x.y() * 1e7)); };
+  for (std::size_t i = 0; i < particles.size(); ++i)
+    if (!particles.isWall(i)) kept.insert(key(particles.x[i]));
+  const auto distance = [](const Vec2& p, const Vec2& a, const Vec2& b) {
+    const Vec2 d = b - a;
+    const double t = std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+    return (p - (a + t * d)).norm();
+  };
+  int dropped = 0, compared = 0;
+  for (const FluidBody& b : g.bodies)
+    for (const Vec2& p : bodyPoints(b)) {
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const WallSpec& w : g.walls) {
+        const std::vector<Vec2> q = wallPoints(w);
+        for (std::size_t s = 0; s + 1 < q.size(); ++s) nearest = std::min(nearest, distance(p, q[s], q[s + 1]));
+      }
+      if (std::abs(nearest - 0.5 * b.h) < 1e-9) continue;
+      ++compared;
+      const bool expectKept = nearest >= 0.5 * b.h;
+      dropped += expectKept ? 0 : 1;
+      EXPECT_EQ(kept.count(key(p)) == 1, expectKept) << p.transpose() << " at " << nearest << " from a wall";
+    }
+  EXPECT_GT(compared, 200);
+  EXPECT_GT(dropped, 20);  // the floor row, and points along the slant and the arc
 }
 
 /// The InputError field raised by reading `fluid` (empty if none).
