@@ -33,6 +33,8 @@ std::vector<std::string> historyColumns(const FluidScene& scene) {
   for (const char* e : {"fluid_energy_kinetic", "fluid_energy_potential", "fluid_dissipation_viscous",
                         "fluid_work_on_walls", "fluid_work_on_interface", "fluid_energy_balance"})
     c.push_back(e);
+  c.push_back("area_correction_momentum_x");
+  c.push_back("area_correction_momentum_y");
   return c;
 }
 
@@ -65,6 +67,7 @@ FluidRecorder::FluidRecorder(const std::string& directory, const FluidSimulation
   m_normal = impactDirection(sim.scene(), m_initial);
   m_steadyProbe = sim.scene().steady ? sim.scene().steady->probe : -1;
   m_gravity = sim.scene().solver.gravity;
+  m_density = m_initial.area > 0 ? m_initial.mass / m_initial.area : 0.0;
 }
 
 void FluidRecorder::recordStep(const FluidSimulation& sim, const StepReport& report) {
@@ -103,6 +106,7 @@ void FluidRecorder::recordStep(const FluidSimulation& sim, const StepReport& rep
   row.push_back(m_initial.area > 0 ? m_areaChangeSolver / m_initial.area : 0);
   m_areaCorrection += report.remeshStats.areaCorrection;
   m_areaDropped += report.remeshStats.areaDropped;
+  m_correctionMomentum += m_density * report.remeshStats.correctionMomentum;
   row.push_back(m_initial.area > 0 ? m_areaCorrection / m_initial.area : 0);
   row.push_back(report.remeshStats.added);
   row.push_back(report.remeshStats.removed);
@@ -118,6 +122,7 @@ void FluidRecorder::recordStep(const FluidSimulation& sim, const StepReport& rep
   m_balanceChange = balance - m_initial.kineticEnergy;
   m_balanceRiseMax = std::max(m_balanceRiseMax, m_balanceChange);
   row.insert(row.end(), {m_last.kineticEnergy, potential, m_viscous, m_wallWork, m_interfaceWork, balance});
+  row.insert(row.end(), {m_correctionMomentum.x(), m_correctionMomentum.y()});
   m_history.row(row);
 
   m_impulse += normalForce * report.dt;
@@ -165,6 +170,9 @@ Json FluidRecorder::metrics() const {
   // difference), and the area that left with the particles dropped outside the domain box.
   m["area_correction"] = m_initial.area > 0 ? m_areaCorrection / m_initial.area : 0.0;
   m["area_dropped_outside"] = m_initial.area > 0 ? m_areaDropped / m_initial.area : 0.0;
+  // The momentum the correction's displacement made (the mesh's lumped momentum after it less before; mean density).
+  m["area_correction_momentum"] = {m_correctionMomentum.x(), m_correctionMomentum.y()};
+  m["area_correction_momentum_normal"] = m_correctionMomentum.dot(m_normal);
   m["fluid_mass_initial"] = m_initial.mass;
   m["fluid_mass_final"] = m_last.mass;
   m["mass_drift"] = m_initial.mass > 0 ? m_last.mass / m_initial.mass - 1 : 0.0;

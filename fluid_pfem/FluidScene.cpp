@@ -65,7 +65,7 @@ void readSolver(const JsonView& fluid, FluidScene& s) {
     s.solver.midpointGeometry = picard->choice("configuration", "end_of_step", {"end_of_step", "midpoint"}) == "midpoint";
     s.solver.picardTolerance = picard->number("tolerance", s.solver.picardTolerance, Range::open(0, 1));
     s.solver.picardMaxIterations = picard->integer("max_iterations", s.solver.picardMaxIterations, Range{1, 1000});
-    s.solver.picardCriterion = picard->choice("criterion", "correction", {"correction", "error_estimate"}) ==
+    s.solver.picardCriterion = picard->choice("criterion", "error_estimate", {"correction", "error_estimate"}) ==
                                        "error_estimate"
                                    ? PicardCriterion::ErrorEstimate
                                    : PicardCriterion::Correction;
@@ -88,7 +88,7 @@ void readRemesh(const JsonView& fluid, FluidScene& s) {
   auto remesh = fluid.optionalObject("remesh");
   if (!remesh) return;
   remesh->allowOnly({"add_area_factor", "remove_distance_factor", "wall_distance_factor", "add_remove", "domain",
-                     "add_density_factor", "add_distance_factor", "domain_memory", "conserve_area",
+                     "add_density_factor", "add_distance_factor", "domain_memory", "conserve_area", "conserve_area_weights", "conserve_area_regularization",
                      "contact_alpha", "contact_distance_factor", "contact_closing_factor"});
   s.remesh.addAreaFactor = remesh->number("add_area_factor", s.remesh.addAreaFactor, Range::open(0, 10));
   s.remesh.removeDistanceFactor =
@@ -104,6 +104,10 @@ void readRemesh(const JsonView& fluid, FluidScene& s) {
       remesh->number("contact_closing_factor", s.remesh.contactClosingFactor, Range::closed(0, 10));
   s.remesh.domainMemory = remesh->boolean("domain_memory", s.remesh.domainMemory);
   s.remesh.conserveArea = remesh->boolean("conserve_area", s.remesh.conserveArea);
+  s.remesh.conserveMomentum =
+      remesh->choice("conserve_area_weights", "uniform", {"uniform", "momentum_neutral"}) == "momentum_neutral";
+  s.remesh.conserveMomentumRegularization = remesh->number(
+      "conserve_area_regularization", s.remesh.conserveMomentumRegularization, Range::closed(0, 1e6));
   if (auto domain = remesh->optionalObject("domain")) {
     domain->allowOnly({"min", "max"});
     s.remesh.domainMin = readPoint(*domain, "min");

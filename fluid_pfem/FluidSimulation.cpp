@@ -32,7 +32,7 @@ StepReport FluidSimulation::attemptStep(double dt) {
   report.dt = dt;
   const State start = m_state;
   const double areaBefore = meshArea(m_state.particles, m_state.mesh);
-  report.remeshStats = remesh(m_state.particles, m_state.mesh, m_scene.remesh, dt);
+  report.remeshStats = remesh(m_state.particles, m_state.mesh, m_scene.remesh, dt, m_state.areaOwed);
   const double areaRemeshed = meshArea(m_state.particles, m_state.mesh);
   const PspgStepResult result = m_solver.step(m_state.particles, m_state.mesh, m_bodies, m_scene.solver, dt);
   report.status = result.status;
@@ -50,6 +50,7 @@ StepReport FluidSimulation::attemptStep(double dt) {
   report.areaChangeSolver = meshArea(m_state.particles, m_state.mesh) - areaRemeshed;
   m_state.time += dt;
   m_state.wallReactions = result.wallReactions;
+  m_state.areaOwed = report.remeshStats.areaOwed;
   // Nodes the remeshing removed at a wall hand it their momentum over this step (Remesher: WallAbsorption).
   for (const WallAbsorption& w : report.remeshStats.absorbed) {
     if (w.wallParticle < 0 || w.body < 0 || static_cast<std::size_t>(w.wallParticle) >= m_state.wallReactions.size())

@@ -43,6 +43,7 @@ class FluidSimulation {
     FluidMesh mesh;
     double time = 0;
     std::vector<Vec2> wallReactions;
+    double areaOwed = 0;  ///< remesh.conserve_area: the remeshing area change not yet undone (RemeshStats::areaOwed)
   };
   const State& state() const { return m_state; }
   void restore(const State& state) { m_state = state; }

@@ -61,7 +61,7 @@ struct PspgSettings {
   PressureSplit::Krylov krylov = PressureSplit::Krylov::Bicgstab;
   double picardTolerance = 1e-6;  ///< converged when |dv| <= tol (|v| + N^(1/2) h_mean / dt)
   int picardMaxIterations = 25;
-  PicardCriterion picardCriterion = PicardCriterion::Correction;
+  PicardCriterion picardCriterion = PicardCriterion::ErrorEstimate;
   bool freeSlip = false;          ///< walls constrain the normal velocity only
   Vec2 gravity{0, -9.81};         ///< m/s^2
   double surfacePressure = 0;     ///< p_ext on the free surface, Pa

@@ -39,6 +39,12 @@ struct RemeshSettings {
   /// positions, less the area of the particles dropped outside the domain. Cancels the remeshing share of the drift
   /// (not the solver's); RemeshStats keeps the raw figure.
   bool conserveArea = false;
+  /// conserveArea only: weight the boundary displacement by phi_i = lambda + mu . v_i/V (V the largest boundary speed)
+  /// so that, to first order, the correction removes or adds area where it changes the fluid's momentum least
+  /// (soft constraint sum_i (g_i . d_i) v_i = 0, relative weight conserveMomentumRegularization; docs/fluid-remeshing.md
+  /// "A momentum-neutral correction"). false: the same displacement weight everywhere.
+  bool conserveMomentum = false;
+  double conserveMomentumRegularization = 1e-6;
   Vec2 domainMin{-1e30, -1e30};     ///< particles leaving this box are dropped
   Vec2 domainMax{1e30, 1e30};
 };
@@ -66,6 +72,12 @@ struct RemeshStats {
   double areaUncorrected = 0;       ///< mesh area after remeshing, before the conserveArea correction, m^2
   double areaCorrection = 0;        ///< area change applied by the conserveArea correction (0 when off), m^2
   double areaDropped = 0;           ///< nodal area (previous mesh) of the particles dropped outside the domain, m^2
+  /// conserveArea: the remeshing's area change the correction has not yet undone (final mesh area less its target;
+  /// the step cap leaves it when a change is large), m^2. The caller hands it to the next remesh (`areaOwed`).
+  double areaOwed = 0;
+  /// conserveArea: the change of the mesh's lumped momentum per unit density (sum_e A_e/3 sum_a v_a) that the
+  /// correction's displacement made, m^3/s (times the density: N s/m).
+  Vec2 correctionMomentum{0, 0};
   std::vector<WallAbsorption> absorbed;  ///< momentum of the fluid nodes removed at walls, for the wall reactions
 };
 
@@ -75,7 +87,8 @@ struct RemeshStats {
 /// removal) when its flags match particles.size(); otherwise those steps use no mesh information.
 /// Robust to coincident (a merged duplicate is left out of the mesh: inMesh false), collinear (no triangles)
 /// and very close particles.
-RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& settings, double dt = 0);
+RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& settings, double dt = 0,
+                   double areaOwed = 0);
 
 /// Circumradius of the triangle (a, b, c): R = |ab| |bc| |ca| / (4 A); +infinity for a degenerate triangle.
 double circumradius(const Vec2& a, const Vec2& b, const Vec2& c);

@@ -110,5 +110,6 @@ TEST_P(BirdOblique, NormalImpulseIsTheNormalMomentum) { checkOblique(GetParam())
 // 30° was a known failure until 2026-12-17 (normal impulse 1.053 x the meshed m v sin θ: the +40 % mass the
 // sliding sheet gained carried normal momentum to the plate). With the pseudo-bird's contact by gap
 // (docs/fluid-remeshing.md) measured 0.981 / 0.985 / 0.970 at 30° / 45° / 60°, momentum balance within 0.5 %
-// (mass still +20 % at 30°, +9 to +10 % at 45° and 60°).
+// (mass still +20 % at 30°, +9 to +10 % at 45° and 60°). With the momentum-neutral area correction (2026-12-17
+// evening): 0.979 / 0.976 / 0.972, mass 0.00 % at the end; with uniform weights 45° fell to 0.926.
 INSTANTIATE_TEST_SUITE_P(Angles, BirdOblique, ::testing::Values(30, 45, 60));

@@ -112,26 +112,39 @@ TEST(FluidCase, PseudoBirdImpulseEqualsItsMomentum) {
     for (double x : values) ASSERT_TRUE(std::isfinite(x)) << column;
 }
 
-// Known failure (docs/fluid-remeshing.md "Contact by gap"): the coarse bird as committed (7 ms, 2 m plate) ends at
-// +10.3 % (largest 10.3 %; over cfl 0.18-0.22 final -0.2 to +10.3 %, largest 3.4-10.3 %; 2026-12-17); at 4 ms it
-// was +3.4 % (largest 3.7 %); with the previous rule +7.9 % (21.8 %) by 4 ms. What is left: faces that an α test
-// keeps in the thin sheet, and removals; the drift grows as the sheet thins to one or two particles after 4 ms.
-TEST(FluidCase, DISABLED_PseudoBirdMassDriftBelowOnePercent) {
+// The mass bar (< 1 %) on the coarse bird as committed: `remesh.conserve_area` with `conserve_area_weights`
+// `momentum_neutral` undoes the remeshing's area change by moving boundary nodes where that moves no momentum
+// (docs/fluid-remeshing.md "A momentum-neutral area correction"). Without it the same scene ends at +10.3 %
+// (cfl 0.18-0.22: -0.2 to +10.3 %): area made by contacts and lost in holes of the thin sheet. Asserted: the final
+// drift (the figure) below 1 %, the largest below 5 % (the nose loses about 3 % in two steps at first
+// contact, which the bounded displacement gives back over about 0.3 ms), and the correction did real work (the
+// remeshing's own change is several percent here), so a run that makes no area cannot pass by accident.
+// Measured 2026-12-17 evening: final 0.00 %, largest 3.44 % (cfl 0.18 / 0.22: 3.83 / 3.47 %).
+TEST(FluidCase, PseudoBirdMassDriftBelowOnePercent) {
   const RunOutput run = runCase(loadCase("bird_rigid_plate_coarse.json"), "bird_mass");
   ASSERT_EQ(run.exitCode, 0);
-  EXPECT_LT(std::abs(run.summary["metrics"]["mass_drift"].get<double>()), 0.01);
+  const Json& m = run.summary["metrics"];
+  EXPECT_LT(std::abs(m["mass_drift"].get<double>()), 0.01);
+  EXPECT_LT(m["area_drift_max"].get<double>(), 0.05);
+  const std::vector<double>& correction = run.history.at("area_correction");
+  double largestCorrection = 0;
+  for (double c : correction) largestCorrection = std::max(largestCorrection, std::abs(c));
+  EXPECT_GT(largestCorrection, 0.02);  // the remeshing alone makes several percent here
+  // The correction's displacement moves (to first order) no momentum: what it made is below 0.5 % of P0.
+  EXPECT_LT(std::abs(m["area_correction_momentum_normal"].get<double>()),
+            0.005 * m["fluid_momentum_initial"].get<double>());
+  RecordProperty("area_correction_final", std::to_string(correction.back()));
+  RecordProperty("area_drift_max", std::to_string(m["area_drift_max"].get<double>()));
 }
 
 TEST(FluidCase, PseudoBirdRemeshingKeepsMomentumAndBoundsTheDrift) {
-  // The coarse bird as committed (h = R/5; remesh: contact by gap 0.2, domain memory, wall distance 0.1 h, and the
-  // momentum of nodes removed at the plate handed to it; docs/fluid-remeshing.md "Contact by gap").
-  // Momentum balance: wall impulse = initial momentum - final momentum (y): the remeshing neither creates nor
-  // destroys momentum. Measured 2026-12-17 on the 7 ms scene: balance -1.0 % (cfl 0.18-0.22: -2.3 to +0.5 %; the
-  // 4 ms scene before it: -0.13 %, -2.2 to -0.1 %). Largest drift: the 6 % bound, set on the 4 ms scene (4.4 %), is
-  // kept over the same squash phase t <= 4 ms: 3.7 % (cfl 0.18-0.22: 3.4-6.1 %, cases/bird_rigid_plate.md); over
-  // the whole 7 ms the drift reaches 10.3 % (3.4-10.3 %), which this test does not bound: the mass bar (< 1 %) is
-  // the disabled test above. With the previous rule (contact_alpha alone, wall distance 0.25 h, no absorption)
-  // +2.5 % and 21.8 % by 4 ms.
+  // The coarse bird as committed (h = R/5; remesh: contact by gap 0.2, domain memory, wall distance 0.1 h, the
+  // momentum of nodes removed at the plate handed to it, and the momentum-neutral area correction;
+  // docs/fluid-remeshing.md). Momentum balance: wall impulse = initial momentum - final momentum (y): the remeshing
+  // neither creates nor destroys momentum. Measured 2026-12-17 evening: balance -0.28 % (cfl 0.18 / 0.22: +0.15 /
+  // +0.47 %; without the correction -1.0 %, -2.3 to +0.5 %). Largest drift over the squash phase t <= 4 ms: the 6 %
+  // bound set on the 4 ms scene (4.4 % then), now 3.44 % (the first-contact transient). Before the correction the
+  // whole 7 ms reached 10.3 %.
   Json scene = loadCase("bird_rigid_plate_coarse.json");
   scene["time"]["output_interval"] = 0.0;
   const RunOutput run = runCase(scene, "bird_balance");

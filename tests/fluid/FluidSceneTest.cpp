@@ -52,6 +52,9 @@ TEST(FluidScene, DefaultsFollowTheDocs) {
   EXPECT_EQ(s.solver.surfacePressureMode, SurfacePressureMode::Weak);
   EXPECT_DOUBLE_EQ(s.solver.surfacePenalty, 0);
   EXPECT_DOUBLE_EQ(s.solver.volumeCorrection, 0);
+  EXPECT_EQ(s.solver.picardCriterion, PicardCriterion::ErrorEstimate);
+  EXPECT_FALSE(s.remesh.conserveArea);
+  EXPECT_FALSE(s.remesh.conserveMomentum);
   EXPECT_DOUBLE_EQ(s.time.dtMax, 1e-3);
   EXPECT_EQ(s.wallNames, std::vector<std::string>{"floor"});
   EXPECT_EQ(s.target.walls, std::vector<int>{0});
@@ -106,6 +109,18 @@ TEST(FluidScene, BadValuesNameTheirField) {
   scene["fluid"]["free_surface"] = {{"pressure", "strong"}};
   scene["fluid"]["volume_correction"] = 0.5;
   EXPECT_EQ(fieldOfError(scene), "fluid.volume_correction");
+  scene = minimalScene();
+  scene["fluid"]["remesh"] = {{"conserve_area", true}, {"conserve_area_weights", "local"}};
+  EXPECT_EQ(fieldOfError(scene), "fluid.remesh.conserve_area_weights");
+  scene["fluid"]["remesh"]["conserve_area_weights"] = "momentum_neutral";
+  EXPECT_TRUE(readFluidScene(scene).remesh.conserveMomentum);
+  scene["fluid"]["remesh"]["conserve_area_regularization"] = -1;
+  EXPECT_EQ(fieldOfError(scene), "fluid.remesh.conserve_area_regularization");
+  scene = minimalScene();
+  scene["fluid"]["picard"] = {{"criterion", "residual"}};
+  EXPECT_EQ(fieldOfError(scene), "fluid.picard.criterion");
+  scene["fluid"]["picard"]["criterion"] = "correction";
+  EXPECT_EQ(readFluidScene(scene).solver.picardCriterion, PicardCriterion::Correction);
 }
 
 TEST(FluidScene, ProbeKindDefaultsToPressureAndBadKindsNameTheField) {

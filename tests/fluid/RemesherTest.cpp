@@ -435,6 +435,79 @@ TEST(Remesher, NodeCountStaysBoundedUnderRandomStirring) {
   EXPECT_NEAR(meshArea(p, mesh) / (width * height), 1.0, 1e-3);
 }
 
+TEST(Remesher, ConserveAreaCarriesWhatTheStepCapLeavesToTheNextRemesh) {
+  // A 10 x 10 block (area 100 h^2, perimeter 40 h) owes 8 h^2 made by earlier remeshings. The correction moves each
+  // boundary node at most 0.05 h per pass, two passes per remesh (about 2 * 40 h * 0.05 h = 4 h^2 of area), so it
+  // needs three remeshes; what a capped one leaves is RemeshStats::areaOwed, and handed back it is undone exactly.
+  const double h = 0.01;
+  Particles p;
+  addLattice(p, 10, 10, h, {0, 0});
+  RemeshSettings settings = noAddRemove();
+  settings.conserveArea = true;
+  FluidMesh mesh;
+  remesh(p, mesh, settings);
+  ASSERT_NEAR(meshArea(p, mesh), 100 * h * h, 1e-15);
+  double owed = 8 * h * h, applied = 0, previous = meshArea(p, mesh);
+  std::vector<double> owedAfter;
+  for (int k = 0; k < 4; ++k) {
+    const RemeshStats stats = remesh(p, mesh, settings, 0, owed);
+    applied += stats.areaCorrection;
+    owed = stats.areaOwed;
+    owedAfter.push_back(owed);
+    EXPECT_LE(meshArea(p, mesh), previous + 1e-18) << "remesh " << k;
+    previous = meshArea(p, mesh);
+  }
+  EXPECT_GT(owedAfter[0], 3 * h * h);  // capped: half the debt is left after one remesh
+  EXPECT_GT(owedAfter[1], 0.1 * h * h);
+  EXPECT_NEAR(owedAfter[3], 0, 1e-12 * h * h);
+  EXPECT_NEAR(meshArea(p, mesh), 92 * h * h, 1e-12 * h * h);
+  EXPECT_NEAR(applied, -8 * h * h, 1e-12 * h * h);
+  // Without a debt the correction leaves a mesh whose area is already its target alone.
+  const RemeshStats idle = remesh(p, mesh, settings, 0, 0);
+  EXPECT_NEAR(idle.areaCorrection, 0, 1e-12 * h * h);
+  EXPECT_NEAR(idle.areaOwed, 0, 1e-12 * h * h);
+}
+
+/// sum_e A_e / 3 (v_a + v_b + v_c): the mesh's lumped momentum per unit density.
+Vec2 lumpedMomentum(const Particles& p, const FluidMesh& mesh) {
+  Vec2 sum = Vec2::Zero();
+  for (const auto& t : mesh.triangles)
+    sum += signedArea(p.x[t[0]], p.x[t[1]], p.x[t[2]]) / 3 * (p.v[t[0]] + p.v[t[1]] + p.v[t[2]]);
+  return sum;
+}
+
+TEST(Remesher, MomentumNeutralCorrectionTakesTheAreaWhereItMovesNoMomentum) {
+  // A 10 x 10 block whose top half flies down at 100 m/s while its bottom half is at rest (a bird whose nose has
+  // stopped on a plate) owes 1 h^2. Uniform weights take it from the whole boundary, so about half of it from the
+  // moving half, with its momentum; momentum-neutral weights take it where the momentum change cancels, to first
+  // order (the second pass leaves the rest at the nonlinear level). Both restore the area, up to what they carry.
+  const double h = 0.01;
+  const auto make = [&](Particles& p, FluidMesh& mesh, bool neutral) {
+    addLattice(p, 10, 10, h, {0, 0});
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.x[i].y() > 5.5 * h) p.v[i] = Vec2(0, -100);
+    RemeshSettings settings = noAddRemove();
+    settings.conserveArea = true;
+    settings.conserveMomentum = neutral;
+    remesh(p, mesh, settings);
+    const Vec2 before = lumpedMomentum(p, mesh);
+    const RemeshStats stats = remesh(p, mesh, settings, 0, 1.0 * h * h);
+    // two passes: the nonlinear remainder (1e-9 h^2 uniform, 2e-6 h^2 momentum-neutral here) is carried as owed
+    EXPECT_NEAR(meshArea(p, mesh), 99 * h * h, 1e-5 * h * h) << (neutral ? "momentum_neutral" : "uniform");
+    EXPECT_NEAR(meshArea(p, mesh) - stats.areaOwed, 99 * h * h, 1e-12 * h * h);
+    const Vec2 made = lumpedMomentum(p, mesh) - before;
+    EXPECT_NEAR((made - stats.correctionMomentum).norm(), 0, 1e-12);  // what the stats report
+    return made;
+  };
+  Particles pu, pn;
+  FluidMesh mu, mn;
+  const Vec2 uniform = make(pu, mu, false), neutral = make(pn, mn, true);
+  // Uniform: about 1 h^2 x (the moving share of the boundary) x 100 m/s of downward momentum removed.
+  EXPECT_GT(uniform.y(), 0.3 * h * h * 100);
+  EXPECT_LT(neutral.norm(), 0.01 * uniform.norm());
+  EXPECT_LT(std::abs(neutral.x()), 1e-3 * uniform.norm());
+}
+
 TEST(Remesher, DropsFluidOutsideDomainOrNotFinite) {
   const double h = 0.01;
   Particles p;

@@ -12,15 +12,16 @@ pfsi_add_python_tests(SCRIPTS impact_300:stability grazing_15:stability leading_
                       coarse_bird:stability large_dt:stability effects:stability dt_cuts:stability LABELS "fluid" TIMEOUT 300)
 pfsi_add_python_tests(SCRIPTS added_mass:stability thin_panel:stability LABELS "coupler" TIMEOUT 400)
 
-# Known failures (measured 2026-12-17 with the pseudo-bird's contact by gap, docs/stability.md; before it, 2026-12-13:
-# +21.8, +49.1 (energy +1.2 %), +17.4, +21.8, +10.2 %). Each test stays in the suite, disabled, until its cause is
-# fixed; the criteria are never loosened. Enable one after the fix by deleting its line here (run a disabled one by
-# hand: tools/stability_report.py cases/stability_NAME.json).
-# Mass: the PFEM remeshing area drift (docs/fluid-remeshing.md "Contact by gap"); all else passes.
-set_tests_properties(stability.impact_300 PROPERTIES DISABLED TRUE)    # mass max +2.43 % (criterion < 2 %)
-set_tests_properties(stability.grazing_15 PROPERTIES DISABLED TRUE)    # mass max +11.6 % (energy rise now 0)
-set_tests_properties(stability.leading_edge PROPERTIES DISABLED TRUE)  # mass max +17.4 % (keeps the previous contact rule)
-set_tests_properties(stability.coarse_bird PROPERTIES DISABLED TRUE)   # mass max +4.44 %
-set_tests_properties(stability.large_dt PROPERTIES DISABLED TRUE)      # mass max +5.23 % (3 inverted-element cuts recovered)
+# The five rigid-target bird scenes failed the mass criterion until 2026-12-17 evening (largest drift +2.43, +11.6,
+# +17.4, +4.44, +5.23 % with the pseudo-bird's contact by gap; docs/stability.md): the remeshing's area drift
+# (docs/fluid-remeshing.md "Contact by gap"). They now run with `remesh.conserve_area` and its momentum-neutral
+# weights (docs/fluid-remeshing.md "A momentum-neutral area correction"): every final drift is 0.00 %, grazing_15
+# (largest 1.43 %) and large_dt (1.42 %) pass every criterion, unchanged. Three still fail on the largest drift, a
+# transient at first contact that the bounded correction gives back within about 0.3 ms (final 0.00 %):
+# known failures, disabled; the criterion is not loosened (run one by hand: tools/stability_report.py
+# cases/stability_NAME.json).
+set_tests_properties(stability.impact_300 PROPERTIES DISABLED TRUE)    # mass max +3.43 % (criterion < 2 %), final 0.00 %
+set_tests_properties(stability.leading_edge PROPERTIES DISABLED TRUE)  # mass max +2.53 %, final 0.00 %
+set_tests_properties(stability.coarse_bird PROPERTIES DISABLED TRUE)   # mass max +3.43 %, final 0.00 %
 # stability.thin_panel passes since 2026-12-17 (mortar mapping, "decrease" line search, contact by gap: 200 steps,
 # coupling converged, at most 11 iterations, mass max +1.90 %, 69 s).

@@ -67,14 +67,17 @@ class EffectOff(unittest.TestCase):
                 histories.append([{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)])
         cumulative = []  # per run: (time, impulse, P_y) at each step end, from (0, 0, P_y of the first step)
         for rows in histories:
-            points, impulse = [(0.0, 0.0, rows[0]["momentum_y"])], 0.0
+            # P_y less the momentum remesh.conserve_area's displacement made (it is a source in the balance)
+            points, impulse = [(0.0, 0.0, rows[0]["momentum_y"] - rows[0].get("area_correction_momentum_y", 0.0))], 0.0
             for row in rows:
                 impulse += row["target_force"] * row["dt"]
-                points.append((row["time"], impulse, row["momentum_y"]))
+                points.append((row["time"], impulse, row["momentum_y"] - row.get("area_correction_momentum_y", 0.0)))
             cumulative.append(points)
         last, weight = None, 0.0
         for k, (a, b) in enumerate(zip(*histories)):
+            # (with remesh.conserve_area the area stays the same when the remeshing parts: compare what it undid too)
             if (a["particles"] != b["particles"] or abs(a["fluid_area"] - b["fluid_area"]) > 1e-6 * a["fluid_area"]
+                    or abs(a.get("area_correction", 0.0) - b.get("area_correction", 0.0)) > 1e-6
                     or abs(a["time"] - b["time"]) > 0.05 * a["dt"]):
                 break
             weight += a["fluid_mass"] * 9.81 * a["dt"]
