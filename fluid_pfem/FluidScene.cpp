@@ -88,7 +88,7 @@ void readRemesh(const JsonView& fluid, FluidScene& s) {
   auto remesh = fluid.optionalObject("remesh");
   if (!remesh) return;
   remesh->allowOnly({"add_area_factor", "remove_distance_factor", "wall_distance_factor", "add_remove", "domain",
-                     "add_density_factor", "add_distance_factor", "domain_memory", "conserve_area", "conserve_area_weights", "conserve_area_regularization",
+                     "add_density_factor", "add_distance_factor", "domain_memory", "conserve_area", "conserve_area_weights", "conserve_area_regularization", "split_contact_triangles",
                      "contact_alpha", "contact_distance_factor", "contact_closing_factor"});
   s.remesh.addAreaFactor = remesh->number("add_area_factor", s.remesh.addAreaFactor, Range::open(0, 10));
   s.remesh.removeDistanceFactor =
@@ -104,6 +104,7 @@ void readRemesh(const JsonView& fluid, FluidScene& s) {
       remesh->number("contact_closing_factor", s.remesh.contactClosingFactor, Range::closed(0, 10));
   s.remesh.domainMemory = remesh->boolean("domain_memory", s.remesh.domainMemory);
   s.remesh.conserveArea = remesh->boolean("conserve_area", s.remesh.conserveArea);
+  s.remesh.splitContactTriangles = remesh->boolean("split_contact_triangles", s.remesh.splitContactTriangles);
   s.remesh.conserveMomentum =
       remesh->choice("conserve_area_weights", "uniform", {"uniform", "momentum_neutral"}) == "momentum_neutral";
   s.remesh.conserveMomentumRegularization = remesh->number(

@@ -255,9 +255,22 @@ std::pair<int, int> addNodes(Particles& particles, const FluidMesh& mesh, const 
     int triangle;
   };
   std::vector<Candidate> candidates;
+  std::vector<int> contactSplits;
   for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
     const auto& tri = mesh.triangles[e];
     const int a = tri[0], b = tri[1], c = tri[2];
+    if (settings.splitContactTriangles) {
+      // (3) a contact-line triangle (a wall vertex and a fluid one) stretched towards the alpha limit gets a node at
+      // its centroid, before the alpha test drops it with its fluid (the first-contact loss; docs/fluid-remeshing.md).
+      const int walls = particles.isWall(a) + particles.isWall(b) + particles.isWall(c);
+      const double he = (particles.h[a] + particles.h[b] + particles.h[c]) / 3.0;
+      if (walls > 0 && walls < 3 &&
+          std::abs(signedArea(particles.x[a], particles.x[b], particles.x[c])) > settings.addAreaFactor * he * he &&
+          circumradius(particles.x[a], particles.x[b], particles.x[c]) > 0.85 * settings.alpha * he) {
+        contactSplits.push_back(static_cast<int>(e));
+        continue;
+      }
+    }
     if (mesh.freeSurface[a] || mesh.freeSurface[b] || mesh.freeSurface[c]) continue;
     const double he = (particles.h[a] + particles.h[b] + particles.h[c]) / 3.0;
     if (std::abs(signedArea(particles.x[a], particles.x[b], particles.x[c])) <= settings.addAreaFactor * he * he)
@@ -313,6 +326,22 @@ std::pair<int, int> addNodes(Particles& particles, const FluidMesh& mesh, const 
       if (!particles.isWall(k)) fluidVertex = k;
     particles.add(x, w[0] * particles.v[a] + w[1] * particles.v[b] + w[2] * particles.v[c],
                   w[0] * particles.p[a] + w[1] * particles.p[b] + w[2] * particles.p[c], NodeKind::Fluid, -1,
+                  particles.bodyId[fluidVertex], he, nextTag++);
+    addedAt.push_back(x);
+    ++added;
+  }
+  for (int e : contactSplits) {
+    const auto& tri = mesh.triangles[e];
+    const int a = tri[0], b = tri[1], c = tri[2];
+    const Vec2 x = (particles.x[a] + particles.x[b] + particles.x[c]) / 3.0;
+    const double he = (particles.h[a] + particles.h[b] + particles.h[c]) / 3.0;
+    const double minDistance = settings.addDistanceFactor * he;
+    if (nearestDistance(particles, ws.grid, addedAt, x, minDistance) < minDistance) continue;
+    int fluidVertex = -1;
+    for (int k : tri)
+      if (!particles.isWall(k)) fluidVertex = k;
+    particles.add(x, (particles.v[a] + particles.v[b] + particles.v[c]) / 3.0,
+                  (particles.p[a] + particles.p[b] + particles.p[c]) / 3.0, NodeKind::Fluid, -1,
                   particles.bodyId[fluidVertex], he, nextTag++);
     addedAt.push_back(x);
     ++added;

@@ -44,6 +44,9 @@ struct RemeshSettings {
   /// (soft constraint sum_i (g_i . d_i) v_i = 0, relative weight conserveMomentumRegularization; docs/fluid-remeshing.md
   /// "A momentum-neutral correction"). false: the same displacement weight everywhere.
   bool conserveMomentum = false;
+  /// Split a contact-line triangle (a wall vertex and a fluid one; area > addAreaFactor h^2) whose circumradius
+  /// exceeds 0.85 alpha h at its centroid, before the alpha test drops it (docs/fluid-remeshing.md). Off by default.
+  bool splitContactTriangles = false;
   double conserveMomentumRegularization = 1e-6;
   Vec2 domainMin{-1e30, -1e30};     ///< particles leaving this box are dropped
   Vec2 domainMax{1e30, 1e30};

@@ -111,5 +111,6 @@ TEST_P(BirdOblique, NormalImpulseIsTheNormalMomentum) { checkOblique(GetParam())
 // sliding sheet gained carried normal momentum to the plate). With the pseudo-bird's contact by gap
 // (docs/fluid-remeshing.md) measured 0.981 / 0.985 / 0.970 at 30° / 45° / 60°, momentum balance within 0.5 %
 // (mass still +20 % at 30°, +9 to +10 % at 45° and 60°). With the momentum-neutral area correction (2026-12-17
-// evening): 0.979 / 0.976 / 0.972, mass 0.00 % at the end; with uniform weights 45° fell to 0.926.
+// evening): 0.979 / 0.976 / 0.972, mass 0.00 % at the end (with uniform weights 45° fell to 0.926); with the
+// contact-triangle split as well (the committed scenes) 0.965 / 0.973 / 0.971, largest drift 0.38-0.49 %.
 INSTANTIATE_TEST_SUITE_P(Angles, BirdOblique, ::testing::Values(30, 45, 60));

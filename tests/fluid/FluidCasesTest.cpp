@@ -113,19 +113,19 @@ TEST(FluidCase, PseudoBirdImpulseEqualsItsMomentum) {
 }
 
 // The mass bar (< 1 %) on the coarse bird as committed: `remesh.conserve_area` with `conserve_area_weights`
-// `momentum_neutral` undoes the remeshing's area change by moving boundary nodes where that moves no momentum
-// (docs/fluid-remeshing.md "A momentum-neutral area correction"). Without it the same scene ends at +10.3 %
-// (cfl 0.18-0.22: -0.2 to +10.3 %): area made by contacts and lost in holes of the thin sheet. Asserted: the final
-// drift (the figure) below 1 %, the largest below 5 % (the nose loses about 3 % in two steps at first
-// contact, which the bounded displacement gives back over about 0.3 ms), and the correction did real work (the
-// remeshing's own change is several percent here), so a run that makes no area cannot pass by accident.
-// Measured 2026-12-17 evening: final 0.00 %, largest 3.44 % (cfl 0.18 / 0.22: 3.83 / 3.47 %).
+// `momentum_neutral` undoes the remeshing's area change by moving boundary nodes where that moves no momentum, and
+// `split_contact_triangles` keeps the stretched contact-line triangles the α test used to drop at first contact
+// (docs/fluid-remeshing.md "A momentum-neutral area correction"). Without them the same scene ends at +10.3 %
+// (cfl 0.18-0.22: -0.2 to +10.3 %). Asserted: the final and the largest drift below 1 %, and that the correction
+// did real work (the remeshing's own change is several percent here), so a run that makes no area cannot pass by
+// accident, without moving momentum. Measured 2026-12-17 evening: final 0.00 %, largest 0.50 % (cfl 0.18 / 0.22:
+// 0.61 / 0.67 %).
 TEST(FluidCase, PseudoBirdMassDriftBelowOnePercent) {
   const RunOutput run = runCase(loadCase("bird_rigid_plate_coarse.json"), "bird_mass");
   ASSERT_EQ(run.exitCode, 0);
   const Json& m = run.summary["metrics"];
   EXPECT_LT(std::abs(m["mass_drift"].get<double>()), 0.01);
-  EXPECT_LT(m["area_drift_max"].get<double>(), 0.05);
+  EXPECT_LT(m["area_drift_max"].get<double>(), 0.01);
   const std::vector<double>& correction = run.history.at("area_correction");
   double largestCorrection = 0;
   for (double c : correction) largestCorrection = std::max(largestCorrection, std::abs(c));
@@ -141,10 +141,10 @@ TEST(FluidCase, PseudoBirdRemeshingKeepsMomentumAndBoundsTheDrift) {
   // The coarse bird as committed (h = R/5; remesh: contact by gap 0.2, domain memory, wall distance 0.1 h, the
   // momentum of nodes removed at the plate handed to it, and the momentum-neutral area correction;
   // docs/fluid-remeshing.md). Momentum balance: wall impulse = initial momentum - final momentum (y): the remeshing
-  // neither creates nor destroys momentum. Measured 2026-12-17 evening: balance -0.28 % (cfl 0.18 / 0.22: +0.15 /
-  // +0.47 %; without the correction -1.0 %, -2.3 to +0.5 %). Largest drift over the squash phase t <= 4 ms: the 6 %
-  // bound set on the 4 ms scene (4.4 % then), now 3.44 % (the first-contact transient). Before the correction the
-  // whole 7 ms reached 10.3 %.
+  // neither creates nor destroys momentum. Measured 2026-12-17 evening (with the split of contact triangles):
+  // balance -0.70 % (cfl 0.18 / 0.22: +1.62 / -1.01 %; without the correction -1.0 %, -2.3 to +0.5 %). Largest
+  // drift over the squash phase t <= 4 ms: the 6 % bound set on the 4 ms scene (4.4 % then), now 0.50 %. Before the
+  // correction the whole 7 ms reached 10.3 %.
   Json scene = loadCase("bird_rigid_plate_coarse.json");
   scene["time"]["output_interval"] = 0.0;
   const RunOutput run = runCase(scene, "bird_balance");

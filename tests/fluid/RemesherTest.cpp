@@ -167,6 +167,35 @@ TEST(Remesher, WallFootTrianglesAddHalfCellAtEachContactLine) {
   }
 }
 
+TEST(Remesher, StretchedContactTriangleIsSplitAtItsCentroidBeforeTheAlphaTestDropsIt) {
+  // Plate particles at spacing h and one fluid node at (h/2, 2h): the contact triangle (0, 0), (h, 0), (h/2, 2h) has
+  // area h^2 and circumradius (h^2/4 + 4h^2) / 4h = 1.0625 h: kept (<= 1.2 h) but past 0.85 alpha h. Node addition
+  // skips it by default (it has a free-surface vertex); `splitContactTriangles` puts a node at its centroid, the
+  // triangulation splits it into three smaller ones, and the area is unchanged.
+  const double h = 0.01;
+  for (const bool split : {false, true}) {
+    Particles p;
+    addWall(p, {-2 * h, 0}, {3 * h, 0}, h, 0);
+    p.add({0.5 * h, 2 * h}, {0, -1}, 0, NodeKind::Fluid, -1, 0, h, 100);
+    RemeshSettings settings;
+    settings.splitContactTriangles = split;
+    FluidMesh mesh;
+    remesh(p, mesh, settings);
+    ASSERT_EQ(mesh.triangles.size(), 1u);
+    const double area = meshArea(p, mesh);
+    EXPECT_NEAR(area, h * h, 1e-15);
+    const std::size_t before = p.size();
+    remesh(p, mesh, settings);
+    EXPECT_EQ(p.size(), before + (split ? 1u : 0u)) << (split ? "split" : "default");
+    EXPECT_NEAR(meshArea(p, mesh), area, 1e-15);
+    if (split) {
+      EXPECT_NEAR((p.x.back() - Vec2(0.5 * h, 2 * h / 3)).norm(), 0, 1e-15);
+      EXPECT_NEAR((p.v.back() - Vec2(0, -1.0 / 3)).norm(), 0, 1e-15);  // the mean of its vertices' velocities
+      EXPECT_EQ(mesh.triangles.size(), 3u);
+    }
+  }
+}
+
 TEST(Remesher, AlphaBridgesFreeSurfaceGapsBelowClosedFormWidth) {
   // Two blocks facing each other across a gap g with aligned nodes: the bridging right triangles (legs h, g)
   // have circumradius sqrt(h^2 + g^2) / 2, kept when <= alpha h, i.e. g <= h sqrt(4 alpha^2 - 1) (2.18 h at

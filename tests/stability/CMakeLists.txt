@@ -13,15 +13,14 @@ pfsi_add_python_tests(SCRIPTS impact_300:stability grazing_15:stability leading_
 pfsi_add_python_tests(SCRIPTS added_mass:stability thin_panel:stability LABELS "coupler" TIMEOUT 400)
 
 # The five rigid-target bird scenes failed the mass criterion until 2026-12-17 evening (largest drift +2.43, +11.6,
-# +17.4, +4.44, +5.23 % with the pseudo-bird's contact by gap; docs/stability.md): the remeshing's area drift
-# (docs/fluid-remeshing.md "Contact by gap"). They now run with `remesh.conserve_area` and its momentum-neutral
-# weights (docs/fluid-remeshing.md "A momentum-neutral area correction"): every final drift is 0.00 %, grazing_15
-# (largest 1.43 %) and large_dt (1.42 %) pass every criterion, unchanged. Three still fail on the largest drift, a
-# transient at first contact that the bounded correction gives back within about 0.3 ms (final 0.00 %):
-# known failures, disabled; the criterion is not loosened (run one by hand: tools/stability_report.py
-# cases/stability_NAME.json).
-set_tests_properties(stability.impact_300 PROPERTIES DISABLED TRUE)    # mass max +3.43 % (criterion < 2 %), final 0.00 %
-set_tests_properties(stability.leading_edge PROPERTIES DISABLED TRUE)  # mass max +2.53 %, final 0.00 %
-set_tests_properties(stability.coarse_bird PROPERTIES DISABLED TRUE)   # mass max +3.43 %, final 0.00 %
+# +17.4, +4.44, +5.23 % with the pseudo-bird's contact by gap; docs/stability.md): the remeshing's area drift. They
+# now run with `remesh.conserve_area` and its momentum-neutral weights, and the four plate scenes also split
+# stretched contact-line triangles (`split_contact_triangles`; docs/fluid-remeshing.md "A momentum-neutral area
+# correction"): impact_300, coarse_bird, large_dt and grazing_15 pass every criterion, unchanged (largest drift
+# 0.50 / 0.50 / 0.38 / 0.35 %). The leading edge keeps the default contact rule without the split (with it its
+# momentum balance was worse, +4.4 %): final 0.00 %, largest 2.53 % at first contact on the wedge's nose — a
+# known failure, disabled; the criterion is not loosened (run it by hand: tools/stability_report.py
+# cases/stability_leading_edge.json).
+set_tests_properties(stability.leading_edge PROPERTIES DISABLED TRUE)  # mass max +2.53 % (criterion < 2 %), final 0.00 %
 # stability.thin_panel passes since 2026-12-17 (mortar mapping, "decrease" line search, contact by gap: 200 steps,
 # coupling converged, at most 11 iterations, mass max +1.90 %, 69 s).
