@@ -14,13 +14,9 @@ pfsi_add_python_tests(SCRIPTS added_mass:stability thin_panel:stability LABELS "
 
 # The five rigid-target bird scenes failed the mass criterion until 2026-12-17 evening (largest drift +2.43, +11.6,
 # +17.4, +4.44, +5.23 % with the pseudo-bird's contact by gap; docs/stability.md): the remeshing's area drift. They
-# now run with `remesh.conserve_area` and its momentum-neutral weights, and the four plate scenes also split
-# stretched contact-line triangles (`split_contact_triangles`; docs/fluid-remeshing.md "A momentum-neutral area
-# correction"): impact_300, coarse_bird, large_dt and grazing_15 pass every criterion, unchanged (largest drift
-# 0.50 / 0.50 / 0.38 / 0.35 %). The leading edge keeps the default contact rule without the split (with it its
-# momentum balance was worse, +4.4 %): final 0.00 %, largest 2.53 % at first contact on the wedge's nose — a
-# known failure, disabled; the criterion is not loosened (run it by hand: tools/stability_report.py
-# cases/stability_leading_edge.json).
-set_tests_properties(stability.leading_edge PROPERTIES DISABLED TRUE)  # mass max +2.53 % (criterion < 2 %), final 0.00 %
+# now run with `remesh.conserve_area` and its momentum-neutral weights; the four plate scenes also split stretched
+# contact-line triangles (`split_contact_triangles`), and the leading edge takes the plates' wall distance 0.1 h
+# (docs/fluid-remeshing.md "A momentum-neutral area correction"). All five pass every criterion, unchanged
+# (largest drift 0.50 / 0.35 / 1.39 / 0.50 / 0.38 %).
 # stability.thin_panel passes since 2026-12-17 (mortar mapping, "decrease" line search, contact by gap: 200 steps,
 # coupling converged, at most 11 iterations, mass max +1.90 %, 69 s).
