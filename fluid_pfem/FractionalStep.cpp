@@ -17,22 +17,15 @@ double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-/// An empty compressed rows x cols matrix with room for nnz entries; outer/inner filled by the caller.
-void shape(Eigen::SparseMatrix<double>& m, int rows, int cols, int nnz) {
-  m.resize(rows, cols);
-  m.resizeNonZeros(nnz);
-  std::fill(m.outerIndexPtr(), m.outerIndexPtr() + cols + 1, 0);
-}
-
 }  // namespace
 
-bool PressureSplit::setup(const SparseMatrix& K, const std::vector<char>& isPressure, const std::vector<Vec2>& x,
+bool PressureSplit::setup(const RowMatrixView& K, const std::vector<char>& isPressure, const std::vector<Vec2>& x,
                           const std::vector<std::array<int, 3>>& triangles, const std::vector<double>& elementDensity,
                           const std::vector<int>& nodePressure, double dt, double* analysisSeconds,
                           double* factorSeconds, const std::vector<double>& boundaryDiagonal,
                           const Eigen::VectorXd* predictorDiagonal, const std::vector<char>& wideNodes,
                           const std::vector<char>& wideUnknowns) {
-  const int n = static_cast<int>(K.cols());
+  const int n = static_cast<int>(K.rows());
   m_isPressure = isPressure;
   m_velocity.clear();
   m_pressure.clear();
@@ -44,71 +37,66 @@ bool PressureSplit::setup(const SparseMatrix& K, const std::vector<char>& isPres
   const int nv = static_cast<int>(m_velocity.size()), np = static_cast<int>(m_pressure.size());
   m_hasPressure = np > 0;
 
-  // Block patterns straight from K's compressed columns: a block's columns are K's columns of one kind in increasing
-  // order and, within a column, its rows are K's rows of one kind in increasing order, so each block comes out
-  // compressed and sorted by one pass over K, and splitBlocks() refills the values by the same pass.
+  // Block patterns straight from K's compressed rows: a block's rows are K's rows of one kind in increasing order
+  // and, within a row, its columns are K's columns of one kind in increasing order, so each block comes out
+  // compressed and sorted by one pass over K, and splitBlocks() refills the values by the same pass. The pp block
+  // is stored by columns for CHOLMOD: K's pattern is structurally symmetric, so its rows are its columns.
   const int* outer = K.outerIndexPtr();
   const int* inner = K.innerIndexPtr();
   const char* kind = m_isPressure.data();
   const int* local = m_local.data();
   int counts[4] = {0, 0, 0, 0};  // vv (unused), vp, pv, pp
-  for (int c = 0; c < n; ++c) {
-    const int column = kind[c] ? 1 : 0;
-    for (int k = outer[c]; k < outer[c + 1]; ++k) ++counts[(kind[inner[k]] ? 2 : 0) + column];
+  for (int r = 0; r < n; ++r) {
+    const int row = kind[r] ? 2 : 0;
+    for (int k = outer[r]; k < outer[r + 1]; ++k) ++counts[row + (kind[inner[k]] ? 1 : 0)];
   }
-  shape(m_gradient, nv, np, counts[1]);
-  shape(m_divergence, np, nv, counts[2]);
-  shape(m_laplacian, np, np, counts[3]);
+  m_gradient.resize(nv, np);
+  m_gradient.resizeNonZeros(counts[1]);
+  m_divergence.resize(np, nv);
+  m_divergence.resizeNonZeros(counts[2]);
+  m_laplacian.resize(np, np);
+  m_laplacian.resizeNonZeros(counts[3]);
   int* blockInner[4] = {nullptr, m_gradient.innerIndexPtr(), m_divergence.innerIndexPtr(),
                         m_laplacian.innerIndexPtr()};
   int* blockOuter[4] = {nullptr, m_gradient.outerIndexPtr(), m_divergence.outerIndexPtr(),
                         m_laplacian.outerIndexPtr()};
+  for (int block = 1; block < 4; ++block) blockOuter[block][0] = 0;
   int fill[4] = {0, 0, 0, 0};
-  std::vector<int> fromK[4];  // per block entry: its position in K's storage
-  fromK[1].resize(counts[1]);
-  fromK[2].resize(counts[2]);
-  fromK[3].resize(counts[3]);
-  for (int c = 0; c < n; ++c) {
-    const int column = kind[c] ? 1 : 0;
-    for (int k = outer[c]; k < outer[c + 1]; ++k) {
-      const int block = (kind[inner[k]] ? 2 : 0) + column;
-      if (block != 0) {
-        fromK[block][fill[block]] = k;
-        blockInner[block][fill[block]++] = local[inner[k]];
-      }
+  for (int r = 0; r < n; ++r) {
+    const int row = kind[r] ? 2 : 0;
+    for (int k = outer[r]; k < outer[r + 1]; ++k) {
+      const int block = row + (kind[inner[k]] ? 1 : 0);
+      if (block != 0) blockInner[block][fill[block]++] = local[inner[k]];
     }
-    // Close the column of the blocks whose columns are of c's kind.
-    if (column) {
-      blockOuter[1][local[c] + 1] = fill[1];
-      blockOuter[3][local[c] + 1] = fill[3];
+    // Close the row of the blocks whose rows are of r's kind.
+    if (row) {
+      blockOuter[2][local[r] + 1] = fill[2];
+      blockOuter[3][local[r] + 1] = fill[3];
     } else {
-      blockOuter[2][local[c] + 1] = fill[2];
+      blockOuter[1][local[r] + 1] = fill[1];
     }
   }
-
-  // Row products (multiply(), applyInto()): K on its own pattern (structurally symmetric), K_pv on K_vp's pattern
-  // and K_vp on K_pv's (each other's transposes), all gathered from K's values.
-  m_rowProduct = K.isCompressed() && K.rows() == K.cols() &&
-                 m_rowK.build(K, outer, inner, std::vector<int>()) &&
-                 m_rowDivergence.build(m_divergence, m_gradient.outerIndexPtr(), m_gradient.innerIndexPtr(), fromK[2]) &&
-                 m_rowGradient.build(m_gradient, m_divergence.outerIndexPtr(), m_divergence.innerIndexPtr(), fromK[1]);
+  m_groupsK.build(outer, inner, n);
+  m_groupsGradient.build(m_gradient.outerIndexPtr(), m_gradient.innerIndexPtr(), nv);
+  m_groupsDivergence.build(m_divergence.outerIndexPtr(), m_divergence.innerIndexPtr(), np);
   if (!m_hasPressure) return true;
   if (predictorDiagonal) {
     // The Schur complement of the lumped-inertia system, P = G^T A_d^-1 G + S (G = -K_vp, S = -K_pp symmetrized):
     // exact for an inviscid step (A = A_d) with D = G^T, and at a weak free surface it holds the boundary part of
     // the pressure gradient that the compact Laplacian misses. Values of K's blocks as they are now.
-    splitBlocks(K, *predictorDiagonal, true);
-    SparseMatrix pp = m_laplacian;  // the pp pattern; its values: -K_pp
+    splitBlocks(K, *predictorDiagonal);
+    SparseMatrix pp = m_laplacian;  // the pp pattern; its values: -K_pp^T (K's pp rows read as columns)
     const double* kValues = K.valuePtr();
     double* ppValues = pp.valuePtr();
-    for (int c = 0; c < n; ++c)
-      if (kind[c])
-        for (int k = outer[c]; k < outer[c + 1]; ++k)
+    for (int r = 0; r < n; ++r)
+      if (kind[r])
+        for (int k = outer[r]; k < outer[r + 1]; ++k)
           if (kind[inner[k]]) *ppValues++ = -kValues[k];
     if (wideUnknowns.empty()) {
       const SparseMatrix ppT = pp.transpose();
-      const SparseMatrix gradientT = m_gradient.transpose();
-      m_laplacian = gradientT * m_inverseDiagonal.asDiagonal() * m_gradient;
+      const SparseMatrix gradient = m_gradient;
+      const SparseMatrix gradientT = gradient.transpose();
+      m_laplacian = gradientT * m_inverseDiagonal.asDiagonal() * gradient;
       m_laplacian += 0.5 * (pp + ppT);
     } else {
       // Hybrid, a sum of positive semi-definite parts: the lumped-Schur terms G_a^T G_a / A_a of the velocity
@@ -203,14 +191,24 @@ bool PressureSplit::factorizeLaplacian(double* analysisSeconds, double* factorSe
   return m_cholesky.info() == Eigen::Success;
 }
 
-void PressureSplit::splitBlocks(const SparseMatrix& K, const Eigen::VectorXd& predictorDiagonal, bool columns) {
-  if (m_rowProduct) {
-    m_rowK.gather(K.valuePtr());
-    m_rowDivergence.gather(K.valuePtr());
-    m_rowGradient.gather(K.valuePtr());
+void PressureSplit::splitBlocks(const RowMatrixView& K, const Eigen::VectorXd& predictorDiagonal) {
+  // The same pass over K as setup()'s: each block's values come in the order of its compressed storage.
+  const int n = static_cast<int>(K.rows());
+  const int* outer = K.outerIndexPtr();
+  const int* inner = K.innerIndexPtr();
+  const double* values = K.valuePtr();
+  const char* kind = m_isPressure.data();
+  double* gradient = m_gradient.valuePtr();
+  double* divergence = m_divergence.valuePtr();
+  for (int r = 0; r < n; ++r) {
+    if (kind[r]) {
+      for (int k = outer[r]; k < outer[r + 1]; ++k)
+        if (!kind[inner[k]]) *divergence++ = values[k];
+    } else {
+      for (int k = outer[r]; k < outer[r + 1]; ++k)
+        if (kind[inner[k]]) *gradient++ = values[k];
+    }
   }
-  m_columnBlocks = columns || !m_rowProduct;
-  if (m_columnBlocks) copyColumnBlocks(K);
   const Eigen::Index nv = static_cast<Eigen::Index>(m_velocity.size());
   m_inverseDiagonal.resize(nv);
   for (Eigen::Index i = 0; i < nv; ++i) {
@@ -219,50 +217,8 @@ void PressureSplit::splitBlocks(const SparseMatrix& K, const Eigen::VectorXd& pr
   }
 }
 
-void PressureSplit::copyColumnBlocks(const SparseMatrix& K) {
-  // The same pass over K as setup()'s: each block's values come in the order of its compressed storage.
-  const int n = static_cast<int>(K.cols());
-  const int* outer = K.outerIndexPtr();
-  const int* inner = K.innerIndexPtr();
-  const double* values = K.valuePtr();
-  const char* kind = m_isPressure.data();
-  double* gradient = m_gradient.valuePtr();
-  double* divergence = m_divergence.valuePtr();
-  for (int c = 0; c < n; ++c) {
-    if (kind[c]) {
-      for (int k = outer[c]; k < outer[c + 1]; ++k)
-        if (!kind[inner[k]]) *gradient++ = values[k];
-    } else {
-      for (int k = outer[c]; k < outer[c + 1]; ++k)
-        if (kind[inner[k]]) *divergence++ = values[k];
-    }
-  }
-}
-
-bool RowOperator::build(const Eigen::SparseMatrix<double>& M, const int* outer, const int* inner,
-                        const std::vector<int>& source) {
-  // (outer, inner) must be M's transposed pattern: walking M's columns j in increasing order, the entries (i, j)
-  // reach row i in increasing j, so the next free place of row i must hold column j.
-  const int rows = static_cast<int>(M.rows());
-  const int* mOuter = M.outerIndexPtr();
-  const int* mInner = M.innerIndexPtr();
-  m_outer = outer;
-  m_inner = inner;
+void RowGroups::build(const int* outer, const int* inner, int rows) {
   m_groups.clear();
-  m_positions.clear();
-  m_values.clear();
-  if (!M.isCompressed() || outer[rows] != M.nonZeros()) return false;
-  std::vector<int> byRow(M.nonZeros(), -1);
-  std::vector<int> cursor(outer, outer + rows);
-  for (Eigen::Index j = 0; j < M.cols(); ++j)
-    for (int k = mOuter[j]; k < mOuter[j + 1]; ++k) {
-      const int i = mInner[k];
-      const int q = cursor[i]++;
-      if (q >= outer[i + 1] || inner[q] != j) return false;
-      byRow[q] = source.empty() ? k : source[k];
-    }
-  // Groups of up to three consecutive rows with the same columns (a node's unknowns), values interleaved by column.
-  m_positions.resize(byRow.size());
   for (int i = 0; i < rows;) {
     const int length = outer[i + 1] - outer[i];
     int size = 1;
@@ -270,67 +226,59 @@ bool RowOperator::build(const Eigen::SparseMatrix<double>& M, const int* outer, 
            std::equal(inner + outer[i], inner + outer[i + 1], inner + outer[i + size]))
       ++size;
     m_groups.push_back(i);
-    for (int r = 0; r < size; ++r)
-      for (int q = 0; q < length; ++q) m_positions[outer[i] + q * size + r] = byRow[outer[i + r] + q];
     i += size;
   }
   m_groups.push_back(rows);
-  m_values.resize(m_positions.size());
-  return true;
-}
-
-void RowOperator::gather(const double* source) {
-  for (std::size_t q = 0; q < m_positions.size(); ++q) m_values[q] = source[m_positions[q]];
 }
 
 template <bool Negate, bool Assign>
-void RowOperator::accumulate(const double* x, double* y) const {
+void RowGroups::accumulate(const int* outer, const int* inner, const double* values, const double* x,
+                           double* y) const {
   // Row i's sum starts from y_i (Assign: from 0) and runs over its columns in increasing order: the sums of Eigen's
   // column product (y = M x, y += M x, or y -= M x as y + M (-x)), term by term, so bitwise the same.
-  const double* v = m_values.data();
   for (std::size_t g = 0; g + 1 < m_groups.size(); ++g) {
     const int i = m_groups[g], size = m_groups[g + 1] - i;
-    const int* columns = m_inner + m_outer[i];
-    const int length = m_outer[i + 1] - m_outer[i];
+    const int* columns = inner + outer[i];
+    const int length = outer[i + 1] - outer[i];
+    const double* v0 = values + outer[i];
     if (size == 3) {
+      const double* v1 = values + outer[i + 1];
+      const double* v2 = values + outer[i + 2];
       double s0 = Assign ? 0.0 : y[i], s1 = Assign ? 0.0 : y[i + 1], s2 = Assign ? 0.0 : y[i + 2];
-      for (int q = 0; q < length; ++q, v += 3) {
+      for (int q = 0; q < length; ++q) {
         const double xq = Negate ? -x[columns[q]] : x[columns[q]];
-        s0 += v[0] * xq;
-        s1 += v[1] * xq;
-        s2 += v[2] * xq;
+        s0 += v0[q] * xq;
+        s1 += v1[q] * xq;
+        s2 += v2[q] * xq;
       }
       y[i] = s0;
       y[i + 1] = s1;
       y[i + 2] = s2;
     } else if (size == 2) {
+      const double* v1 = values + outer[i + 1];
       double s0 = Assign ? 0.0 : y[i], s1 = Assign ? 0.0 : y[i + 1];
-      for (int q = 0; q < length; ++q, v += 2) {
+      for (int q = 0; q < length; ++q) {
         const double xq = Negate ? -x[columns[q]] : x[columns[q]];
-        s0 += v[0] * xq;
-        s1 += v[1] * xq;
+        s0 += v0[q] * xq;
+        s1 += v1[q] * xq;
       }
       y[i] = s0;
       y[i + 1] = s1;
     } else {
       double s0 = Assign ? 0.0 : y[i];
-      for (int q = 0; q < length; ++q, ++v) s0 += v[0] * (Negate ? -x[columns[q]] : x[columns[q]]);
+      for (int q = 0; q < length; ++q) s0 += v0[q] * (Negate ? -x[columns[q]] : x[columns[q]]);
       y[i] = s0;
     }
   }
 }
 
-template void RowOperator::accumulate<false, false>(const double*, double*) const;
-template void RowOperator::accumulate<true, false>(const double*, double*) const;
-template void RowOperator::accumulate<false, true>(const double*, double*) const;
+template void RowGroups::accumulate<false, false>(const int*, const int*, const double*, const double*, double*) const;
+template void RowGroups::accumulate<true, false>(const int*, const int*, const double*, const double*, double*) const;
+template void RowGroups::accumulate<false, true>(const int*, const int*, const double*, const double*, double*) const;
 
-void PressureSplit::multiply(const SparseMatrix& K, const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
-  if (!m_rowProduct || m_rowK.size() != static_cast<std::size_t>(K.nonZeros())) {
-    y.noalias() = K * x;
-    return;
-  }
+void PressureSplit::multiply(const RowMatrixView& K, const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
   y.resize(K.rows());
-  m_rowK.accumulate<false, true>(x.data(), y.data());
+  m_groupsK.accumulate<false, true>(K.outerIndexPtr(), K.innerIndexPtr(), K.valuePtr(), x.data(), y.data());
 }
 
 Eigen::VectorXd PressureSplit::apply(const Eigen::VectorXd& r) const {
@@ -351,19 +299,11 @@ void PressureSplit::applyInto(const Eigen::VectorXd& r, Eigen::VectorXd& y) cons
     Eigen::VectorXd& rp = m_workPressure;
     rp.resize(np);
     for (Eigen::Index i = 0; i < np; ++i) rp(i) = r(m_pressure[i]);
-    // The block products by rows (the sums of Eigen's column products, in the same order: bitwise the same), or
-    // Eigen's products where the row operators could not be built.
-    Eigen::VectorXd pressure;
-    if (m_rowProduct) {
-      m_rowDivergence.accumulate<true, false>(velocity.data(), rp.data());
-      pressure = -m_cholesky.solve(rp);
-      m_workGradient.resize(nv);
-      m_rowGradient.accumulate<false, true>(pressure.data(), m_workGradient.data());
-    } else {
-      rp.noalias() -= m_divergence * velocity;
-      pressure = -m_cholesky.solve(rp);
-      m_workGradient.noalias() = m_gradient * pressure;
-    }
+    // The block products by rows (the sums of Eigen's column products, in the same order: bitwise the same).
+    m_groupsDivergence.accumulate<true, false>(m_divergence, velocity.data(), rp.data());
+    const Eigen::VectorXd pressure = -m_cholesky.solve(rp);
+    m_workGradient.resize(nv);
+    m_groupsGradient.accumulate<false, true>(m_gradient, pressure.data(), m_workGradient.data());
     // 3. Velocity correction by the pressure gradient.
     velocity -= m_inverseDiagonal.cwiseProduct(m_workGradient);
     for (Eigen::Index i = 0; i < np; ++i) y(m_pressure[i]) = pressure(i);
@@ -371,10 +311,10 @@ void PressureSplit::applyInto(const Eigen::VectorXd& r, Eigen::VectorXd& y) cons
   for (Eigen::Index i = 0; i < nv; ++i) y(m_velocity[i]) = velocity(i);
 }
 
-int PressureSplit::solve(const SparseMatrix& K, const Eigen::VectorXd& b, const Eigen::VectorXd& predictorDiagonal,
+int PressureSplit::solve(const RowMatrixView& K, const Eigen::VectorXd& b, const Eigen::VectorXd& predictorDiagonal,
                          Eigen::VectorXd& u, double tolerance, int maxIterations, double continuityScale,
                          Krylov krylov) {
-  splitBlocks(K, predictorDiagonal, false);
+  splitBlocks(K, predictorDiagonal);
   const Eigen::Index n = b.size();
   m_weight.setOnes(n);
   for (std::size_t i = 0; i < m_pressure.size(); ++i) m_weight(m_pressure[i]) = continuityScale;
@@ -382,7 +322,7 @@ int PressureSplit::solve(const SparseMatrix& K, const Eigen::VectorXd& b, const 
                                  : bicgstab(K, b, u, tolerance, maxIterations);
 }
 
-int PressureSplit::gmres(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen::VectorXd& u, double tolerance,
+int PressureSplit::gmres(const RowMatrixView& K, const Eigen::VectorXd& b, Eigen::VectorXd& u, double tolerance,
                          int maxIterations) {
   // GMRES (Saad & Schultz 1986) on the row-weighted system W K u = W b, right-preconditioned by the split B:
   // minimizes |W (b - K u)| over u0 + B W^-1 span{r, (W K B W^-1) r, ...}, one K product and one split per
@@ -458,7 +398,7 @@ int PressureSplit::gmres(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen:
   return iterations;
 }
 
-int PressureSplit::bicgstab(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen::VectorXd& u, double tolerance,
+int PressureSplit::bicgstab(const RowMatrixView& K, const Eigen::VectorXd& b, Eigen::VectorXd& u, double tolerance,
                             int maxIterations) {
   const Eigen::Index n = b.size();
   const Eigen::VectorXd inverseWeight = m_weight.cwiseInverse();

@@ -43,34 +43,41 @@ struct ThreadCpuClock {
   }
 };
 
-/// A sparse matrix M read by rows for products, without a copy of its pattern: (outer, inner) is the compressed
-/// pattern of a matrix with M's transposed pattern (its column i = M's row i), owned elsewhere and kept while M's
-/// pattern is. Consecutive rows with the same columns (a node's two or three unknowns) form a group whose values
-/// are interleaved by column: one load of x per group and column, and independent sums for the rows.
-class RowOperator {
+/// The coupled matrix K as the split reads it: compressed by rows. PspgSolver assembles it that way (its scatter
+/// writes each element entry at its row's place), so every product is a row sum, with no gather or transpose.
+using RowMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor>;
+using RowMatrixView = Eigen::Map<const RowMatrix>;
+inline RowMatrixView rowView(const RowMatrix& m) {
+  return RowMatrixView(m.rows(), m.cols(), m.nonZeros(), m.outerIndexPtr(), m.innerIndexPtr(), m.valuePtr());
+}
+
+/// Products by rows of a compressed row-major matrix, its consecutive rows with the same columns (a node's two or
+/// three unknowns) taken as a group: one load of x per group and column, and independent sums for the rows.
+class RowGroups {
  public:
-  /// From M's pattern; `source` (optional, per entry of M's storage) maps M's entries to positions in the array
-  /// gather() will read (default: M's own value array). False if (outer, inner) is not M's transposed pattern.
-  bool build(const Eigen::SparseMatrix<double>& M, const int* outer, const int* inner, const std::vector<int>& source);
-  void gather(const double* source);
-  /// y += M x (Negate: y -= M x; Assign: y = M x, y's values unread), each row's sum in increasing column order.
+  /// Find the groups (up to three rows each) of the pattern (outer, inner) with `rows` rows.
+  void build(const int* outer, const int* inner, int rows);
+  /// y += M x (Negate: y -= M x; Assign: y = M x, y's values unread) for M = (outer, inner, values) with build()'s
+  /// pattern, each row's sum from y_i (Assign: 0) over its columns in increasing order: the sums of Eigen's column
+  /// product of the same matrix, term by term, so bitwise the same.
   template <bool Negate, bool Assign>
-  void accumulate(const double* x, double* y) const;
-  std::size_t size() const { return m_values.size(); }
+  void accumulate(const int* outer, const int* inner, const double* values, const double* x, double* y) const;
+  template <bool Negate, bool Assign>
+  void accumulate(const RowMatrix& M, const double* x, double* y) const {
+    accumulate<Negate, Assign>(M.outerIndexPtr(), M.innerIndexPtr(), M.valuePtr(), x, y);
+  }
+  std::size_t groups() const { return m_groups.empty() ? 0 : m_groups.size() - 1; }
 
  private:
-  const int* m_outer = nullptr;
-  const int* m_inner = nullptr;
-  std::vector<int> m_groups;     ///< first row of each group, then the row count
-  std::vector<int> m_positions;  ///< per stored value: where gather() reads it
-  std::vector<double> m_values;
+  std::vector<int> m_groups;  ///< first row of each group, then the row count
 };
 
 class PressureSplit {
  public:
   using SparseMatrix = Eigen::SparseMatrix<double>;
 
-  /// Once per step, before the first solve: the pattern of the coupled matrix K (compressed, column-major), which
+  /// Once per step, before the first solve: the pattern of the coupled matrix K (compressed by rows; structurally
+  /// symmetric, as PspgSolver's node-block pattern is), which
   /// unknowns are pressures, and the pressure Laplacian on the configuration x (nodePressure: pressure unknown of
   /// each node, -1 where p is prescribed). Builds the block patterns, analyzes and factorizes P. Returns false if
   /// P cannot be factorized (a fluid region without a free surface: pressure defined up to a constant).
@@ -81,7 +88,7 @@ class PressureSplit {
   /// `wideNodes` (per node) and `wideUnknowns` (per unknown: the velocity and pressure unknowns of those nodes) too,
   /// the hybrid: those terms for the wide unknowns only, plus the compact Laplacian of the elements not wholly made
   /// of wide nodes (PspgSolver: the free surface and its first ring).
-  bool setup(const SparseMatrix& K, const std::vector<char>& isPressure, const std::vector<Vec2>& x,
+  bool setup(const RowMatrixView& K, const std::vector<char>& isPressure, const std::vector<Vec2>& x,
              const std::vector<std::array<int, 3>>& triangles, const std::vector<double>& elementDensity,
              const std::vector<int>& nodePressure, double dt, double* analysisSeconds, double* factorSeconds,
              const std::vector<double>& boundaryDiagonal = {},
@@ -95,7 +102,7 @@ class PressureSplit {
   /// `krylov`: the accelerator, BiCGSTAB (two K products and two splits per iteration) or right-preconditioned GMRES
   /// (restarted every 40 iterations: one of each per iteration). Returns the K products.
   enum class Krylov { Gmres, Bicgstab };
-  int solve(const SparseMatrix& K, const Eigen::VectorXd& b, const Eigen::VectorXd& predictorDiagonal,
+  int solve(const RowMatrixView& K, const Eigen::VectorXd& b, const Eigen::VectorXd& predictorDiagonal,
             Eigen::VectorXd& u, double tolerance, int maxIterations, double continuityScale,
             Krylov krylov = Krylov::Bicgstab);
 
@@ -118,16 +125,16 @@ class PressureSplit {
   /// Analyze (when the pattern changed) and factorize m_laplacian; false if CHOLMOD fails.
   bool factorizeLaplacian(double* analysisSeconds, double* factorSeconds);
 
-  /// Gather the row operators' values and the inverse predictor diagonal (every Picard iteration); with `columns`
-  /// (or without row operators) also the compressed-column blocks m_gradient, m_divergence.
-  void splitBlocks(const SparseMatrix& K, const Eigen::VectorXd& predictorDiagonal, bool columns);
+  /// Copy K's off-diagonal blocks' values into m_gradient, m_divergence and set the inverse predictor diagonal
+  /// (every Picard iteration: K's values change, its pattern does not).
+  void splitBlocks(const RowMatrixView& K, const Eigen::VectorXd& predictorDiagonal);
 
   std::vector<int> m_velocity;  ///< global index of each velocity unknown
   std::vector<int> m_pressure;  ///< global index of each pressure unknown
   std::vector<int> m_local;     ///< global -> index within its block
   std::vector<char> m_isPressure;
-  SparseMatrix m_gradient;      ///< K_vp block (= -G), velocity rows x pressure columns
-  SparseMatrix m_divergence;    ///< K_pv block (= -D), pressure rows x velocity columns
+  RowMatrix m_gradient;         ///< K_vp block (= -G), velocity rows x pressure columns, by rows
+  RowMatrix m_divergence;       ///< K_pv block (= -D), pressure rows x velocity columns, by rows
   Eigen::VectorXd m_inverseDiagonal;  ///< 1 / A_d per velocity unknown
   Eigen::VectorXd m_weight;     ///< per unknown: 1 for momentum rows, continuityScale for continuity rows
   SparseMatrix m_laplacian;     ///< P on the pressure unknowns
@@ -137,17 +144,13 @@ class PressureSplit {
   int m_analyses = 0;
   std::vector<int> m_analyzedOuter, m_analyzedInner;  ///< pattern of the last analysis
   mutable Eigen::VectorXd m_workVelocity, m_workPressure, m_workGradient;
-  /// K and its off-diagonal blocks by rows (RowOperator), gathered from K's values every solve; false if a pattern
-  /// was not as expected (Eigen's column products instead).
-  RowOperator m_rowK, m_rowDivergence, m_rowGradient;
-  bool m_rowProduct = false;
-  bool m_columnBlocks = true;  ///< m_gradient / m_divergence hold this solve's values (the column fallback)
-  void copyColumnBlocks(const SparseMatrix& K);
-  void multiply(const SparseMatrix& K, const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
+  /// Row groups of K and of its off-diagonal blocks (the products' loops).
+  RowGroups m_groupsK, m_groupsDivergence, m_groupsGradient;
+  void multiply(const RowMatrixView& K, const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
   void applyInto(const Eigen::VectorXd& r, Eigen::VectorXd& y) const;
-  int bicgstab(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen::VectorXd& u, double tolerance,
+  int bicgstab(const RowMatrixView& K, const Eigen::VectorXd& b, Eigen::VectorXd& u, double tolerance,
                int maxIterations);
-  int gmres(const SparseMatrix& K, const Eigen::VectorXd& b, Eigen::VectorXd& u, double tolerance,
+  int gmres(const RowMatrixView& K, const Eigen::VectorXd& b, Eigen::VectorXd& u, double tolerance,
             int maxIterations);
   Eigen::MatrixXd m_basis;           ///< GMRES: the Krylov basis, one column per iteration of a cycle
   Eigen::MatrixXd m_preconditioned;  ///< GMRES: B W^-1 of each basis column (the update without another split)

@@ -312,6 +312,19 @@ void PspgSolver::scatter(std::size_t element, const int* index, const ElementMat
     if (index[r] >= 0) m_rhs(index[r]) += f(r);
   const int* column = &m_slotColumn[element * 9];
   const int* rowOffset = &m_slotRow[element * 27];
+  // The pattern is structurally symmetric, so its compressed columns are also its compressed rows: by rows, entry
+  // (r, c) goes where the column layout keeps (c, r). Each slot receives the same terms in the same element order
+  // either way, so the stored values are bitwise the same.
+  if (m_byRows) {
+    for (int r = 0; r < 9; ++r) {
+      if (column[r] < 0) continue;
+      double* start = values + column[r];
+      const int* columns = rowOffset + 9 * (r < 6 ? r / 2 : r - 6);
+      for (int c = 0; c < 9; ++c)
+        if (columns[c] >= 0) start[columns[c]] += A(r, c);
+    }
+    return;
+  }
   for (int c = 0; c < 9; ++c) {
     if (column[c] < 0) continue;
     double* start = values + column[c];
@@ -517,7 +530,7 @@ bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh, c
       }
     }
     const double timedBefore = result.timings.analysis + result.timings.factorization;
-    const bool ready = m_split.setup(m_matrix, m_isPressure, x, mesh.triangles, density, nodePressure, dt,
+    const bool ready = m_split.setup(byRows(), m_isPressure, x, mesh.triangles, density, nodePressure, dt,
                                      &result.timings.analysis, &result.timings.factorization, boundaryDiagonal,
                                      settings.splitPreconditioner != SplitPreconditioner::Compact ? &m_predictorDiagonal : nullptr,
                                      wideNodes, wideUnknowns);
@@ -536,7 +549,7 @@ bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh, c
   // tolerance (kLinearToleranceFactor); floor 1e-14.
   const double tolerance = std::max(kLinearToleranceFactor * settings.picardTolerance, 1e-14);
   const int its =
-      m_split.solve(m_matrix, m_rhs, m_predictorDiagonal, u, tolerance, kSplitMaxIterations, m_continuityScale,
+      m_split.solve(byRows(), m_rhs, m_predictorDiagonal, u, tolerance, kSplitMaxIterations, m_continuityScale,
                     settings.krylov);
   result.timings.solve += secondsSince(start);
   if (its < 0) {
@@ -555,6 +568,8 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
   PspgStepResult result;
   const std::size_t n = particles.size();
   auto start = Clock::now();
+  // The fractional step reads K by rows, the monolithic LU by columns.
+  m_byRows = settings.scheme == FluidScheme::FractionalStep;
   numberUnknowns(particles, mesh, settings);
   buildPattern(mesh);
   // Element properties (fixed within the step: the nodes' bodies) and the areas of the current iterate.

@@ -153,7 +153,15 @@ class PspgSolver {
   /// normal component plus the tangential component of the mean v_n of the adjacent fluid particles.
   std::vector<Vec2> m_history;
   int m_unknowns = 0;
+  /// K, compressed by columns (the monolithic LU) or, with m_byRows (the fractional step), by rows: the same
+  /// pattern arrays (K's pattern is structurally symmetric), the values of K^T.
   Eigen::SparseMatrix<double> m_matrix;
+  bool m_byRows = false;
+  /// m_matrix read as K compressed by rows (m_byRows).
+  RowMatrixView byRows() const {
+    return RowMatrixView(m_matrix.rows(), m_matrix.cols(), m_matrix.nonZeros(), m_matrix.outerIndexPtr(),
+                         m_matrix.innerIndexPtr(), m_matrix.valuePtr());
+  }
   Eigen::VectorXd m_rhs;
   /// Per element, bit k set when the edge (t[k], t[k+1]) is a free-surface edge (weak surface pressure only).
   std::vector<unsigned char> m_surfaceEdges;

@@ -85,7 +85,8 @@ TEST(FractionalStep, PressureLaplacianIsExactOnLinearAndQuadraticFields) {
   K.makeCompressed();
   PressureSplit split;
   double analysis = 0, factorization = 0;
-  ASSERT_TRUE(split.setup(K, std::vector<char>(n - 1, 1), particles.x, mesh.triangles,
+  const RowMatrix byRows = K;
+  ASSERT_TRUE(split.setup(rowView(byRows), std::vector<char>(n - 1, 1), particles.x, mesh.triangles,
                           std::vector<double>(mesh.triangles.size(), rho), nodePressure, dt, &analysis,
                           &factorization));
   const Eigen::SparseMatrix<double>& P = split.laplacian();
@@ -133,7 +134,8 @@ TEST(FractionalStep, LumpedSchurSplitIsTheExactInverseOfAnInviscidSystem) {
   for (int i = 0; i < nv; ++i) predictor(i) = ad[i];
   PressureSplit split;
   double analysis = 0, factorization = 0;
-  ASSERT_TRUE(split.setup(K, isPressure, {}, {}, {}, {}, 1e-3, &analysis, &factorization, {}, &predictor));
+  const RowMatrix byRows = K;
+  ASSERT_TRUE(split.setup(rowView(byRows), isPressure, {}, {}, {}, {}, 1e-3, &analysis, &factorization, {}, &predictor));
   Eigen::MatrixXd expected = Eigen::MatrixXd::Zero(np, np);
   for (int a = 0; a < np; ++a)
     for (int b = 0; b < np; ++b) {
@@ -147,11 +149,11 @@ TEST(FractionalStep, LumpedSchurSplitIsTheExactInverseOfAnInviscidSystem) {
   Eigen::VectorXd solved = split.apply(b);
   EXPECT_NEAR((solved - u).norm(), 0, 1e-12 * u.norm());
   Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
-  EXPECT_EQ(split.solve(K, b, predictor, x, 1e-12, 50, 1.0), 1);
+  EXPECT_EQ(split.solve(rowView(byRows), b, predictor, x, 1e-12, 50, 1.0), 1);
   EXPECT_NEAR((x - u).norm(), 0, 1e-10 * u.norm());
   // GMRES with the exact inverse as preconditioner: one iteration too.
   Eigen::VectorXd xg = Eigen::VectorXd::Zero(n);
-  EXPECT_EQ(split.solve(K, b, predictor, xg, 1e-12, 50, 1.0, PressureSplit::Krylov::Gmres), 1);
+  EXPECT_EQ(split.solve(rowView(byRows), b, predictor, xg, 1e-12, 50, 1.0, PressureSplit::Krylov::Gmres), 1);
   EXPECT_NEAR((xg - u).norm(), 0, 1e-10 * u.norm());
 }
 
@@ -372,9 +374,10 @@ TEST(FractionalStep, FailuresAreReportedAndTheStateKept) {
 
 TEST(FractionalStep, RowProductsAreBitwiseEigensColumnProducts) {
   // A node-block pattern (nodes with 3, 2 or 1 unknowns, coupled to their neighbours on a ring and to a hub), random
-  // values: RowOperator's y += M x and y -= M x equal Eigen's column products to the last bit (same sums, same
-  // order), which keeps the fractional step's iterates independent of the product used. Its transposed-pattern
-  // build also serves a rectangular block (the rows of a node's velocity unknowns against pressure columns).
+  // values: RowGroups' y = M x, y += M x and y -= M x on M by rows equal Eigen's column products of M to the last
+  // bit (same sums, same order), which keeps the fractional step's iterates independent of the storage. Its groups
+  // are the nodes (consecutive rows with the same columns); a rectangular block (the rows of a node's velocity
+  // unknowns against pressure columns) is grouped by its own rows.
   const int nodes = 40;
   std::vector<int> first(nodes + 1, 0), count(nodes);
   for (int a = 0; a < nodes; ++a) {
@@ -409,17 +412,21 @@ TEST(FractionalStep, RowProductsAreBitwiseEigensColumnProducts) {
     x(i) = std::sin(0.7 * i + 0.3) * std::exp(0.01 * i);
     y0(i) = std::cos(1.3 * i);
   }
-  RowOperator rows;
-  ASSERT_TRUE(rows.build(K, K.outerIndexPtr(), K.innerIndexPtr(), {}));
-  rows.gather(K.valuePtr());
+  const RowMatrix byRows = K;
+  RowGroups rows;
+  rows.build(byRows.outerIndexPtr(), byRows.innerIndexPtr(), n);
+  EXPECT_EQ(rows.groups(), static_cast<std::size_t>(nodes));
   Eigen::VectorXd expected = Eigen::VectorXd::Zero(n), y = Eigen::VectorXd::Zero(n);
   expected.noalias() = K * x;
-  rows.accumulate<false, false>(x.data(), y.data());
+  rows.accumulate<false, false>(byRows, x.data(), y.data());
   for (int i = 0; i < n; ++i) EXPECT_EQ(y(i), expected(i)) << i;
+  Eigen::VectorXd assignedK = Eigen::VectorXd::Constant(n, 7.0);
+  rows.accumulate<false, true>(byRows, x.data(), assignedK.data());
+  for (int i = 0; i < n; ++i) EXPECT_EQ(assignedK(i), expected(i)) << i;
   expected = y0;
   expected.noalias() -= K * x;
   y = y0;
-  rows.accumulate<true, false>(x.data(), y.data());
+  rows.accumulate<true, false>(byRows, x.data(), y.data());
   for (int i = 0; i < n; ++i) EXPECT_EQ(y(i), expected(i)) << i;
 
   // Rectangular: M = K's rows of the first two unknowns of each node against its third ones.
@@ -427,35 +434,23 @@ TEST(FractionalStep, RowProductsAreBitwiseEigensColumnProducts) {
   int mr = 0, mc = 0;
   for (int a = 0; a < nodes; ++a)
     for (int i = 0; i < count[a]; ++i) (i < 2 ? rowOf[first[a] + i] = mr++ : columnOf[first[a] + i] = mc++);
-  std::vector<Eigen::Triplet<double>> block, blockT;
+  std::vector<Eigen::Triplet<double>> block;
   for (int j = 0; j < n; ++j)
     for (Eigen::SparseMatrix<double>::InnerIterator it(K, j); it; ++it)
-      if (rowOf[it.row()] >= 0 && columnOf[j] >= 0) {
-        block.emplace_back(rowOf[it.row()], columnOf[j], it.value());
-        blockT.emplace_back(columnOf[j], rowOf[it.row()], 1.0);
-      }
-  Eigen::SparseMatrix<double> M(mr, mc), pattern(mc, mr);
+      if (rowOf[it.row()] >= 0 && columnOf[j] >= 0) block.emplace_back(rowOf[it.row()], columnOf[j], it.value());
+  Eigen::SparseMatrix<double> M(mr, mc);
   M.setFromTriplets(block.begin(), block.end());
-  pattern.setFromTriplets(blockT.begin(), blockT.end());
   M.makeCompressed();
-  pattern.makeCompressed();
-  RowOperator rectangular;
-  ASSERT_TRUE(rectangular.build(M, pattern.outerIndexPtr(), pattern.innerIndexPtr(), {}));
-  rectangular.gather(M.valuePtr());
+  const RowMatrix mByRows = M;
+  RowGroups rectangular;
+  rectangular.build(mByRows.outerIndexPtr(), mByRows.innerIndexPtr(), mr);
+  EXPECT_LT(rectangular.groups(), static_cast<std::size_t>(mr));  // the two velocity rows of a node: one group
   const Eigen::VectorXd xc = x.head(mc);
   Eigen::VectorXd expectedM = Eigen::VectorXd::Zero(mr), yM = Eigen::VectorXd::Zero(mr);
   expectedM.noalias() = M * xc;
-  rectangular.accumulate<false, false>(xc.data(), yM.data());
+  rectangular.accumulate<false, false>(mByRows, xc.data(), yM.data());
   Eigen::VectorXd assigned = Eigen::VectorXd::Constant(mr, 7.0);
-  rectangular.accumulate<false, true>(xc.data(), assigned.data());
+  rectangular.accumulate<false, true>(mByRows, xc.data(), assigned.data());
   for (int i = 0; i < mr; ++i) EXPECT_EQ(assigned(i), expectedM(i)) << i;
   for (int i = 0; i < mr; ++i) EXPECT_EQ(yM(i), expectedM(i)) << i;
-  // A pattern that is not the transposed one is refused (the split then uses Eigen's products): K with one entry
-  // whose mirror is missing, read on its own pattern.
-  triplets.emplace_back(first[10], first[20], 1.0);  // nodes 10 and 20 are not neighbours
-  Eigen::SparseMatrix<double> unsymmetric(n, n);
-  unsymmetric.setFromTriplets(triplets.begin(), triplets.end());
-  unsymmetric.makeCompressed();
-  RowOperator refused;
-  EXPECT_FALSE(refused.build(unsymmetric, unsymmetric.outerIndexPtr(), unsymmetric.innerIndexPtr(), {}));
 }
