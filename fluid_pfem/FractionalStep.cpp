@@ -85,37 +85,7 @@ bool PressureSplit::setup(const RowMatrixView& K, const std::vector<char>& isPre
     // exact for an inviscid step (A = A_d) with D = G^T, and at a weak free surface it holds the boundary part of
     // the pressure gradient that the compact Laplacian misses. Values of K's blocks as they are now.
     splitBlocks(K, *predictorDiagonal);
-    SparseMatrix pp = m_laplacian;  // the pp pattern; its values: -K_pp^T (K's pp rows read as columns)
-    const double* kValues = K.valuePtr();
-    double* ppValues = pp.valuePtr();
-    for (int r = 0; r < n; ++r)
-      if (kind[r])
-        for (int k = outer[r]; k < outer[r + 1]; ++k)
-          if (kind[inner[k]]) *ppValues++ = -kValues[k];
-    if (wideUnknowns.empty()) {
-      const SparseMatrix ppT = pp.transpose();
-      const SparseMatrix gradient = m_gradient;
-      const SparseMatrix gradientT = gradient.transpose();
-      m_laplacian = gradientT * m_inverseDiagonal.asDiagonal() * gradient;
-      m_laplacian += 0.5 * (pp + ppT);
-    } else {
-      // Hybrid, a sum of positive semi-definite parts: the lumped-Schur terms G_a^T G_a / A_a of the velocity
-      // unknowns a of `wideNodes` (the free surface and its first ring, where the compact operator misses the weak
-      // surface pressure's boundary term), S there, and the compact Laplacian of the elements not wholly made of
-      // such nodes. Only those rows of the gradient enter the product: its cost is that of the surface layer.
-      buildCompactLaplacian(x, triangles, elementDensity, nodePressure, dt, {}, &wideNodes);
-      SparseMatrix gradientNear = m_gradient;
-      gradientNear.prune([&](Eigen::Index r, Eigen::Index, double) { return wideUnknowns[m_velocity[r]] != 0; });
-      const SparseMatrix gradientNearT = gradientNear.transpose();
-      std::vector<char> near(np, 0);
-      for (int i = 0; i < np; ++i) near[i] = wideUnknowns[m_pressure[i]];
-      pp.prune([&](Eigen::Index r, Eigen::Index c, double) { return near[r] && near[c]; });
-      const SparseMatrix ppT = pp.transpose();
-      m_laplacian += gradientNearT * m_inverseDiagonal.asDiagonal() * gradientNear;
-      m_laplacian += 0.5 * (pp + ppT);
-    }
-    m_laplacian.prune(0.0);
-    m_laplacian.makeCompressed();
+    buildSchurLaplacian(K, x, triangles, elementDensity, nodePressure, dt, wideNodes, wideUnknowns);
   } else {
     buildCompactLaplacian(x, triangles, elementDensity, nodePressure, dt, boundaryDiagonal);
   }
@@ -125,13 +95,29 @@ bool PressureSplit::setup(const RowMatrixView& K, const std::vector<char>& isPre
 void PressureSplit::buildCompactLaplacian(const std::vector<Vec2>& x, const std::vector<std::array<int, 3>>& triangles,
                                           const std::vector<double>& elementDensity,
                                           const std::vector<int>& nodePressure, double dt,
-                                          const std::vector<double>& boundaryDiagonal,
-                                          const std::vector<char>* skipNodes) {
-  // Pressure Laplacian P = sum_e (dt / rho_e) A_e gradN_b . gradN_c on the pp pattern.
-  double* values = m_laplacian.valuePtr();
-  std::fill(values, values + m_laplacian.nonZeros(), 0.0);
+                                          const std::vector<double>& boundaryDiagonal) {
+  std::fill(m_laplacian.valuePtr(), m_laplacian.valuePtr() + m_laplacian.nonZeros(), 0.0);
+  addCompactLaplacian(m_laplacian.outerIndexPtr(), m_laplacian.innerIndexPtr(), m_laplacian.valuePtr(), x, triangles,
+                      elementDensity, nodePressure, dt, nullptr);
   const int* pOuter = m_laplacian.outerIndexPtr();
   const int* pInner = m_laplacian.innerIndexPtr();
+  double* values = m_laplacian.valuePtr();
+  for (std::size_t a = 0; a < boundaryDiagonal.size(); ++a) {
+    const int g = nodePressure[a];
+    if (g < 0 || boundaryDiagonal[a] == 0) continue;
+    const int c = m_local[g];
+    const int* pos = std::lower_bound(pInner + pOuter[c], pInner + pOuter[c + 1], c);
+    values[pos - pInner] += boundaryDiagonal[a];
+  }
+}
+
+void PressureSplit::addCompactLaplacian(const int* pOuter, const int* pInner, double* values,
+                                        const std::vector<Vec2>& x, const std::vector<std::array<int, 3>>& triangles,
+                                        const std::vector<double>& elementDensity,
+                                        const std::vector<int>& nodePressure, double dt,
+                                        const std::vector<char>* skipNodes) const {
+  // Pressure Laplacian P = sum_e (dt / rho_e) A_e gradN_b . gradN_c on the pattern (pOuter, pInner), which holds
+  // the pp pattern.
   for (std::size_t e = 0; e < triangles.size(); ++e) {
     const auto& t = triangles[e];
     int nodeLocal[3];
@@ -155,12 +141,124 @@ void PressureSplit::buildCompactLaplacian(const std::vector<Vec2>& x, const std:
       }
     }
   }
-  for (std::size_t a = 0; a < boundaryDiagonal.size(); ++a) {
-    const int g = nodePressure[a];
-    if (g < 0 || boundaryDiagonal[a] == 0) continue;
-    const int c = m_local[g];
-    const int* pos = std::lower_bound(pInner + pOuter[c], pInner + pOuter[c + 1], c);
-    values[pos - pInner] += boundaryDiagonal[a];
+}
+
+void PressureSplit::buildSchurLaplacian(const RowMatrixView& K, const std::vector<Vec2>& x,
+                                        const std::vector<std::array<int, 3>>& triangles,
+                                        const std::vector<double>& elementDensity,
+                                        const std::vector<int>& nodePressure, double dt,
+                                        const std::vector<char>& wideNodes, const std::vector<char>& wideUnknowns) {
+  // P = C + G_w^T A_d^-1 G_w + S_w: C the compact Laplacian of the elements not wholly made of wide nodes, G_w the
+  // gradient's rows of the wide velocity unknowns, S_w = -K_pp symmetrized between wide pressures (the lumped
+  // Schur complement: every unknown wide, no C). Built straight from the blocks' rows: per entry the same terms in
+  // the same order as the sparse expression C + G_w^T A_d^-1 G_w + 0.5 (S_w + S_w^T) that it replaces (that
+  // expression's copies, transposes and prunes were 5 % of a dam break step), exact zeros dropped.
+  const int np = static_cast<int>(m_pressure.size()), nv = static_cast<int>(m_velocity.size());
+  const bool all = wideUnknowns.empty();
+  std::vector<char>& wideVelocity = m_wideVelocity;
+  std::vector<char>& widePressure = m_widePressure;
+  wideVelocity.assign(nv, 1);
+  widePressure.assign(np, 1);
+  if (!all) {
+    for (int k = 0; k < nv; ++k) wideVelocity[k] = wideUnknowns[m_velocity[k]] != 0;
+    for (int i = 0; i < np; ++i) widePressure[i] = wideUnknowns[m_pressure[i]] != 0;
+  }
+  // The pp pattern (setup()'s m_laplacian) and its values -K_pp^T (K's pp rows read as columns).
+  m_ppOuter.assign(m_laplacian.outerIndexPtr(), m_laplacian.outerIndexPtr() + np + 1);
+  m_ppInner.assign(m_laplacian.innerIndexPtr(), m_laplacian.innerIndexPtr() + m_laplacian.nonZeros());
+  m_ppValues.resize(m_ppInner.size());
+  {
+    const int* outer = K.outerIndexPtr();
+    const int* inner = K.innerIndexPtr();
+    const double* kValues = K.valuePtr();
+    const char* kind = m_isPressure.data();
+    double* pp = m_ppValues.data();
+    for (int r = 0; r < static_cast<int>(K.rows()); ++r)
+      if (kind[r])
+        for (int k = outer[r]; k < outer[r + 1]; ++k)
+          if (kind[inner[k]]) *pp++ = -kValues[k];
+  }
+  // Pattern of P: per column j the pp rows, and the rows i of every wide gradient row k coupled to j (K_pv's row j
+  // lists those k: the pattern is structurally symmetric).
+  const int* gOuter = m_gradient.outerIndexPtr();
+  const int* gInner = m_gradient.innerIndexPtr();
+  const double* gValues = m_gradient.valuePtr();
+  const int* dOuter = m_divergence.outerIndexPtr();
+  const int* dInner = m_divergence.innerIndexPtr();
+  std::vector<int>& stamp = m_stamp;
+  stamp.assign(np, -1);
+  std::vector<int>& outer = m_schurOuter;
+  std::vector<int>& inner = m_schurInner;
+  outer.assign(np + 1, 0);
+  inner.clear();
+  for (int j = 0; j < np; ++j) {
+    const std::size_t begin = inner.size();
+    for (int q = m_ppOuter[j]; q < m_ppOuter[j + 1]; ++q) {
+      stamp[m_ppInner[q]] = j;
+      inner.push_back(m_ppInner[q]);
+    }
+    for (int q = dOuter[j]; q < dOuter[j + 1]; ++q) {
+      const int k = dInner[q];
+      if (!wideVelocity[k]) continue;
+      for (int g = gOuter[k]; g < gOuter[k + 1]; ++g)
+        if (stamp[gInner[g]] != j) {
+          stamp[gInner[g]] = j;
+          inner.push_back(gInner[g]);
+        }
+    }
+    std::sort(inner.begin() + static_cast<std::ptrdiff_t>(begin), inner.end());
+    outer[j + 1] = static_cast<int>(inner.size());
+  }
+  auto slot = [&](int i, int j) {
+    return static_cast<int>(std::lower_bound(inner.begin() + outer[j], inner.begin() + outer[j + 1], i) -
+                            inner.begin());
+  };
+  // C, then G_w^T A_d^-1 G_w term by term in increasing k (the sparse product's order), then S_w.
+  std::vector<double>& compact = m_schurCompact;
+  std::vector<double>& product = m_schurProduct;
+  compact.assign(inner.size(), 0.0);
+  product.assign(inner.size(), 0.0);
+  if (!all)
+    addCompactLaplacian(outer.data(), inner.data(), compact.data(), x, triangles, elementDensity, nodePressure, dt,
+                        &wideNodes);
+  for (int k = 0; k < nv; ++k) {
+    if (!wideVelocity[k]) continue;
+    const double d = m_inverseDiagonal(k);
+    for (int a = gOuter[k]; a < gOuter[k + 1]; ++a) {
+      const double left = gValues[a] * d;
+      for (int b = gOuter[k]; b < gOuter[k + 1]; ++b) product[slot(gInner[a], gInner[b])] += left * gValues[b];
+    }
+  }
+  std::vector<double> values(inner.size());
+  for (std::size_t q = 0; q < inner.size(); ++q) values[q] = compact[q] + product[q];
+  for (int j = 0; j < np; ++j) {
+    if (!widePressure[j]) continue;
+    for (int q = m_ppOuter[j]; q < m_ppOuter[j + 1]; ++q) {
+      const int i = m_ppInner[q];
+      if (!widePressure[i]) continue;
+      const int mirror = static_cast<int>(
+          std::lower_bound(m_ppInner.begin() + m_ppOuter[i], m_ppInner.begin() + m_ppOuter[i + 1], j) -
+          m_ppInner.begin());
+      values[slot(i, j)] += 0.5 * (m_ppValues[q] + m_ppValues[mirror]);
+    }
+  }
+  // Into m_laplacian without the exact zeros.
+  int nonZeros = 0;
+  for (double v : values) nonZeros += v != 0;
+  m_laplacian.resize(np, np);
+  m_laplacian.resizeNonZeros(nonZeros);
+  int* lOuter = m_laplacian.outerIndexPtr();
+  int* lInner = m_laplacian.innerIndexPtr();
+  double* lValues = m_laplacian.valuePtr();
+  int write = 0;
+  lOuter[0] = 0;
+  for (int j = 0; j < np; ++j) {
+    for (int q = outer[j]; q < outer[j + 1]; ++q)
+      if (values[q] != 0) {
+        lInner[write] = inner[q];
+        lValues[write++] = values[q];
+      }
+    lOuter[j + 1] = write;
   }
 }
 

@@ -116,12 +116,25 @@ class PressureSplit {
   int analyses() const { return m_analyses; }
 
  private:
-  /// The compact Laplacian sum_e (dt / rho_e) A_e gradN gradN^T (+ boundaryDiagonal) on the pp pattern, leaving out
-  /// the elements whose three nodes are in `skipNodes`.
+  /// m_laplacian = the compact Laplacian sum_e (dt / rho_e) A_e gradN gradN^T + boundaryDiagonal, on the pp pattern.
   void buildCompactLaplacian(const std::vector<Vec2>& x, const std::vector<std::array<int, 3>>& triangles,
                              const std::vector<double>& elementDensity, const std::vector<int>& nodePressure,
-                             double dt, const std::vector<double>& boundaryDiagonal,
-                             const std::vector<char>* skipNodes = nullptr);
+                             double dt, const std::vector<double>& boundaryDiagonal);
+  /// Add the compact Laplacian's element terms to `values` on the pattern (outer, inner), which holds the pp
+  /// pattern, leaving out the elements whose three nodes are in `skipNodes`.
+  void addCompactLaplacian(const int* outer, const int* inner, double* values, const std::vector<Vec2>& x,
+                           const std::vector<std::array<int, 3>>& triangles, const std::vector<double>& elementDensity,
+                           const std::vector<int>& nodePressure, double dt, const std::vector<char>* skipNodes) const;
+  /// m_laplacian = the (hybrid) lumped Schur complement from K's blocks (setup()'s `predictorDiagonal` branch;
+  /// splitBlocks() done): every unknown wide when `wideUnknowns` is empty.
+  void buildSchurLaplacian(const RowMatrixView& K, const std::vector<Vec2>& x,
+                           const std::vector<std::array<int, 3>>& triangles, const std::vector<double>& elementDensity,
+                           const std::vector<int>& nodePressure, double dt, const std::vector<char>& wideNodes,
+                           const std::vector<char>& wideUnknowns);
+  // buildSchurLaplacian()'s work arrays (kept: no allocation per step once sized).
+  std::vector<char> m_wideVelocity, m_widePressure;
+  std::vector<int> m_ppOuter, m_ppInner, m_stamp, m_schurOuter, m_schurInner;
+  std::vector<double> m_ppValues, m_schurCompact, m_schurProduct;
   /// Analyze (when the pattern changed) and factorize m_laplacian; false if CHOLMOD fails.
   bool factorizeLaplacian(double* analysisSeconds, double* factorSeconds);
 

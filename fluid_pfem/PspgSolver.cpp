@@ -200,38 +200,78 @@ void PspgSolver::buildPattern(const FluidMesh& mesh) {
     for (int j = 0; j < 3; ++j)
       if (ids[j] >= 0) m_unknownsOf[3 * a + m_unknownCount[a]++] = ids[j];
   }
-  // Adjacency in compressed form: 3 candidate entries per triangle corner, then sorted and deduplicated per node.
-  m_adjacencyStart.assign(n + 1, 0);
-  for (const auto& t : mesh.triangles)
-    for (int a : t) m_adjacencyStart[a + 1] += 3;
-  for (std::size_t a = 0; a < n; ++a) m_adjacencyStart[a + 1] += m_adjacencyStart[a];
-  m_adjacency.resize(m_adjacencyStart[n]);
-  {
-    std::vector<int> fill(m_adjacencyStart.begin(), m_adjacencyStart.end() - 1);
-    for (const auto& t : mesh.triangles)
-      for (int a : t)
-        for (int b : t) m_adjacency[fill[a]++] = b;
-  }
-  int write = 0;
+  std::vector<int>& within = m_within;  // per node and kind (vx, vy, p): index in its unknown list, -1 if absent
+  within.assign(n * 3, -1);
   for (std::size_t a = 0; a < n; ++a) {
-    const int begin = m_adjacencyStart[a], end = m_adjacencyStart[a + 1];
-    std::sort(m_adjacency.begin() + begin, m_adjacency.begin() + end);
-    m_adjacencyStart[a] = write;
-    for (int k = begin; k < end; ++k)
-      if (k == begin || m_adjacency[k] != m_adjacency[k - 1]) m_adjacency[write++] = m_adjacency[k];
+    const NodeDofs& d = m_dofs[a];
+    const int ids[3] = {d.velocity[0], d.velocity[1], d.pressure};
+    for (int kind = 0; kind < 3; ++kind)
+      for (int i = 0; i < m_unknownCount[a]; ++i)
+        if (ids[kind] >= 0 && m_unknownsOf[3 * a + i] == ids[kind]) within[3 * a + kind] = i;
   }
-  m_adjacencyStart[n] = write;
-  m_adjacency.resize(write);
-  // Offset of neighbour k of node b within b's columns, and the column length of b.
-  m_neighbourOffset.resize(write);
+  // Node-to-triangle incidence (triangle * 3 + corner).
+  const std::size_t nt = mesh.triangles.size();
+  m_incidenceStart.assign(n + 1, 0);
+  for (const auto& t : mesh.triangles)
+    for (int a : t) ++m_incidenceStart[a + 1];
+  for (std::size_t a = 0; a < n; ++a) m_incidenceStart[a + 1] += m_incidenceStart[a];
+  m_incidence.resize(m_incidenceStart[n]);
+  {
+    std::vector<int>& fill = m_stamp;
+    fill.assign(m_incidenceStart.begin(), m_incidenceStart.end() - 1);
+    for (std::size_t e = 0; e < nt; ++e)
+      for (int k = 0; k < 3; ++k) m_incidence[fill[mesh.triangles[e][k]]++] = static_cast<int>(3 * e + k);
+  }
+  // Per node b: its neighbours (the nodes sharing a triangle with it, b included) in increasing order, the offset
+  // of each within b's columns (the unknowns of the neighbours before it), and, for each triangle around b, the
+  // offset of each element row within b's columns: slot = m_slotColumn[9e + c] + m_slotRow[27e + 9b + r], where
+  // column c's node is corner b (36 integers per element instead of 81: the scatter's memory traffic).
+  m_adjacencyStart.assign(n + 1, 0);
+  m_adjacency.clear();
+  m_neighbourOffset.clear();
+  std::vector<int>& stamp = m_stamp;
+  stamp.assign(n, -1);
+  std::vector<int>& position = m_position;  // neighbour -> its index in the current node's list
+  position.resize(n);
   std::vector<int> columnLength(n, 0);
+  m_slotRow.resize(nt * 27);
   for (std::size_t b = 0; b < n; ++b) {
+    const int node = static_cast<int>(b);
+    const std::size_t begin = m_adjacency.size();
+    for (int q = m_incidenceStart[b]; q < m_incidenceStart[b + 1]; ++q)
+      for (int a : mesh.triangles[m_incidence[q] / 3])
+        if (stamp[a] != node) {
+          stamp[a] = node;
+          m_adjacency.push_back(a);
+        }
+    // Insertion sort: a handful of neighbours.
+    for (std::size_t i = begin + 1; i < m_adjacency.size(); ++i) {
+      const int value = m_adjacency[i];
+      std::size_t j = i;
+      for (; j > begin && m_adjacency[j - 1] > value; --j) m_adjacency[j] = m_adjacency[j - 1];
+      m_adjacency[j] = value;
+    }
     int offset = 0;
-    for (int k = m_adjacencyStart[b]; k < m_adjacencyStart[b + 1]; ++k) {
-      m_neighbourOffset[k] = offset;
+    for (std::size_t k = begin; k < m_adjacency.size(); ++k) {
+      position[m_adjacency[k]] = static_cast<int>(k - begin);
+      m_neighbourOffset.push_back(offset);
       offset += m_unknownCount[m_adjacency[k]];
     }
     columnLength[b] = offset;
+    m_adjacencyStart[b + 1] = static_cast<int>(m_adjacency.size());
+    for (int q = m_incidenceStart[b]; q < m_incidenceStart[b + 1]; ++q) {
+      const std::size_t e = static_cast<std::size_t>(m_incidence[q] / 3);
+      const int corner = m_incidence[q] % 3;
+      const auto& t = mesh.triangles[e];
+      int* rowOffset = &m_slotRow[e * 27 + 9 * corner];
+      for (int a = 0; a < 3; ++a) {
+        const int neighbourOffset = m_neighbourOffset[begin + position[t[a]]];
+        const int* kinds = &within[3 * t[a]];
+        rowOffset[2 * a] = kinds[0] < 0 ? -1 : neighbourOffset + kinds[0];
+        rowOffset[2 * a + 1] = kinds[1] < 0 ? -1 : neighbourOffset + kinds[1];
+        rowOffset[6 + a] = kinds[2] < 0 ? -1 : neighbourOffset + kinds[2];
+      }
+    }
   }
   std::size_t nonZeros = 0;
   for (std::size_t b = 0; b < n; ++b) nonZeros += static_cast<std::size_t>(columnLength[b]) * m_unknownCount[b];
@@ -240,46 +280,30 @@ void PspgSolver::buildPattern(const FluidMesh& mesh) {
   int* outer = m_matrix.outerIndexPtr();
   int* inner = m_matrix.innerIndexPtr();
   outer[0] = 0;
-  int column = 0, position = 0;
-  for (std::size_t b = 0; b < n; ++b)
-    for (int j = 0; j < m_unknownCount[b]; ++j, ++column) {
-      for (int k = m_adjacencyStart[b]; k < m_adjacencyStart[b + 1]; ++k) {
-        const int a = m_adjacency[k];
-        for (int i = 0; i < m_unknownCount[a]; ++i) inner[position++] = m_unknownsOf[3 * a + i];
-      }
-      outer[column + 1] = position;
+  int column = 0, entry = 0;
+  for (std::size_t b = 0; b < n; ++b) {
+    if (m_unknownCount[b] == 0) continue;
+    const int first = entry;
+    for (int k = m_adjacencyStart[b]; k < m_adjacencyStart[b + 1]; ++k) {
+      const int a = m_adjacency[k];
+      for (int i = 0; i < m_unknownCount[a]; ++i) inner[entry++] = m_unknownsOf[3 * a + i];
     }
-  std::fill(m_matrix.valuePtr(), m_matrix.valuePtr() + nonZeros, 0.0);
-  // Slots: element entry (r, c) -> position in the value array. Column c of node t[b] starts at outer[gc]; within
-  // it, the rows of node t[a] start at the offset of t[a] among t[b]'s neighbours, and row r is then the r-th
-  // kind's place in t[a]'s unknown list: slot = m_slotColumn[9e + c] + m_slotRow[27e + 9b + r], from 9 neighbour
-  // lookups per element (36 integers instead of 81: the scatter's memory traffic).
-  std::vector<int> within(n * 3, -1);  // per node and kind (vx, vy, p): index in its unknown list, -1 if absent
-  for (std::size_t a = 0; a < n; ++a) {
-    const NodeDofs& d = m_dofs[a];
-    const int ids[3] = {d.velocity[0], d.velocity[1], d.pressure};
-    for (int kind = 0; kind < 3; ++kind)
-      for (int i = 0; i < m_unknownCount[a]; ++i)
-        if (ids[kind] >= 0 && m_unknownsOf[3 * a + i] == ids[kind]) within[3 * a + kind] = i;
+    outer[++column] = entry;
+    for (int j = 1; j < m_unknownCount[b]; ++j) {  // the node's other columns: the same rows
+      std::copy(inner + first, inner + first + columnLength[b], inner + entry);
+      entry += columnLength[b];
+      outer[++column] = entry;
+    }
   }
-  m_slotColumn.resize(mesh.triangles.size() * 9);
-  m_slotRow.resize(mesh.triangles.size() * 27);
-  for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
+  // (The values are zeroed by assemble().)
+  m_slotColumn.resize(nt * 9);
+  for (std::size_t e = 0; e < nt; ++e) {
     const auto& t = mesh.triangles[e];
-    int slotWithin[9];  // element slot r -> index in its node's unknown list (-1: not an unknown)
-    for (int r = 0; r < 9; ++r)
-      slotWithin[r] = r < 6 ? within[3 * t[r / 2] + r % 2] : within[3 * t[r - 6] + 2];
-    int* rowOffset = &m_slotRow[e * 27];
-    for (int b = 0; b < 3; ++b)
-      for (int a = 0; a < 3; ++a) {
-        int k = m_adjacencyStart[t[b]];
-        while (m_adjacency[k] != t[a]) ++k;
-        const int offset = m_neighbourOffset[k];
-        for (int r : {2 * a, 2 * a + 1, 6 + a}) rowOffset[9 * b + r] = slotWithin[r] < 0 ? -1 : offset + slotWithin[r];
-      }
     for (int c = 0; c < 9; ++c) {
-      const int b = c < 6 ? c / 2 : c - 6;
-      m_slotColumn[e * 9 + c] = slotWithin[c] < 0 ? -1 : outer[m_unknownsOf[3 * t[b] + slotWithin[c]]];
+      const int kind = c < 6 ? c % 2 : 2;
+      const int corner = c < 6 ? c / 2 : c - 6;
+      const int i = within[3 * t[corner] + kind];
+      m_slotColumn[e * 9 + c] = i < 0 ? -1 : outer[m_unknownsOf[3 * t[corner] + i]];
     }
   }
 }

@@ -172,7 +172,8 @@ class PspgSolver {
   /// node b (3) the offset of each of its 9 rows within that column (-1: not an unknown).
   std::vector<int> m_slotColumn, m_slotRow;
   // buildPattern's work arrays (kept: no allocation per step once sized).
-  std::vector<int> m_unknownsOf, m_unknownCount, m_adjacencyStart, m_adjacency, m_neighbourOffset;
+  std::vector<int> m_unknownsOf, m_unknownCount, m_adjacencyStart, m_adjacency, m_neighbourOffset, m_within,
+      m_incidenceStart, m_incidence, m_stamp, m_position;
   Eigen::UmfPackLU<Eigen::SparseMatrix<double>> m_lu;
   std::vector<char> m_isPressure;  ///< per unknown: a pressure (else a velocity component)
   PressureSplit m_split;
