@@ -76,6 +76,14 @@ bool PressureSplit::setup(const RowMatrixView& K, const std::vector<char>& isPre
       blockOuter[1][local[r] + 1] = fill[1];
     }
   }
+  // Each pressure's node (the key its elimination rank is kept under from step to step; without nodePressure, its
+  // index past the nodes).
+  m_pressureKey.resize(np);
+  for (int i = 0; i < np; ++i) m_pressureKey[i] = -1 - i;
+  for (std::size_t a = 0; a < nodePressure.size(); ++a)
+    if (nodePressure[a] >= 0 && nodePressure[a] < n && isPressure[nodePressure[a]])
+      m_pressureKey[m_local[nodePressure[a]]] =
+          a < m_nodeKeys.size() ? m_nodeKeys[a] : static_cast<std::int64_t>(a);
   m_groupsK.build(outer, inner, n);
   m_groupsGradient.build(m_gradient.outerIndexPtr(), m_gradient.innerIndexPtr(), nv);
   m_groupsDivergence.build(m_divergence.outerIndexPtr(), m_divergence.innerIndexPtr(), np);
@@ -262,29 +270,128 @@ void PressureSplit::buildSchurLaplacian(const RowMatrixView& K, const std::vecto
   }
 }
 
+int PressureSplit::carriedRank(std::int64_t key) const {
+  const auto it = std::lower_bound(m_rankByKey.begin(), m_rankByKey.end(), std::make_pair(key, -1));
+  return it != m_rankByKey.end() && it->first == key ? it->second : -1;
+}
+
+bool PressureSplit::orderLaplacian(bool fresh) {
+  const int np = static_cast<int>(m_laplacian.cols());
+  m_order.resize(np);
+  if (fresh) {
+    cholmod_sparse A = Eigen::viewAsCholmod(m_laplacian);
+    A.stype = -1;  // the lower triangle
+    if (!cholmod_amd(&A, nullptr, 0, m_order.data(), &m_cholesky.cholmod())) return false;
+    m_rankByKey.resize(np);
+    for (int k = 0; k < np; ++k) m_rankByKey[k] = {m_pressureKey[m_order[k]], k};
+    std::sort(m_rankByKey.begin(), m_rankByKey.end());
+    ++m_orderings;
+  } else {
+    // By the carried rank; pressures without one first (eliminated first, a pressure's fill stays among its
+    // neighbours).
+    std::vector<std::pair<long, int>>& byRank = m_byRank;
+    byRank.resize(np);
+    for (int i = 0; i < np; ++i) {
+      const int rank = carriedRank(m_pressureKey[i]);
+      byRank[i] = {rank >= 0 ? rank : -np + i, i};
+    }
+    std::sort(byRank.begin(), byRank.end());
+    for (int k = 0; k < np; ++k) m_order[k] = byRank[k].second;
+  }
+  m_inverseOrder.resize(np);
+  for (int k = 0; k < np; ++k) m_inverseOrder[m_order[k]] = k;
+
+  // The upper triangle of the permuted operator, from m_laplacian's lower triangle (the part CHOLMOD read when it
+  // ordered P itself), each column's rows sorted.
+  const int* lOuter = m_laplacian.outerIndexPtr();
+  const int* lInner = m_laplacian.innerIndexPtr();
+  const double* lValues = m_laplacian.valuePtr();
+  std::vector<int>& count = m_permutedCount;
+  count.assign(np + 1, 0);
+  for (int j = 0; j < np; ++j)
+    for (int q = lOuter[j]; q < lOuter[j + 1]; ++q)
+      if (lInner[q] >= j) ++count[std::max(m_inverseOrder[lInner[q]], m_inverseOrder[j]) + 1];
+  for (int c = 0; c < np; ++c) count[c + 1] += count[c];
+  m_permuted.resize(np, np);
+  m_permuted.resizeNonZeros(count[np]);
+  int* pOuter = m_permuted.outerIndexPtr();
+  int* pInner = m_permuted.innerIndexPtr();
+  double* pValues = m_permuted.valuePtr();
+  std::copy(count.begin(), count.end(), pOuter);
+  for (int j = 0; j < np; ++j)
+    for (int q = lOuter[j]; q < lOuter[j + 1]; ++q) {
+      const int i = lInner[q];
+      if (i < j) continue;
+      const int r = m_inverseOrder[i], c = m_inverseOrder[j];
+      const int column = std::max(r, c);
+      pInner[count[column]] = std::min(r, c);
+      pValues[count[column]++] = lValues[q];
+    }
+  for (int c = 0; c < np; ++c)  // insertion sort: a handful of rows per column
+    for (int q = pOuter[c] + 1; q < pOuter[c + 1]; ++q) {
+      const int row = pInner[q];
+      const double value = pValues[q];
+      int k = q;
+      for (; k > pOuter[c] && pInner[k - 1] > row; --k) {
+        pInner[k] = pInner[k - 1];
+        pValues[k] = pValues[k - 1];
+      }
+      pInner[k] = row;
+      pValues[k] = value;
+    }
+  return true;
+}
+
 bool PressureSplit::factorizeLaplacian(double* analysisSeconds, double* factorSeconds) {
   const int np = static_cast<int>(m_laplacian.cols());
-  const int* pOuter = m_laplacian.outerIndexPtr();
-  const int* pInner = m_laplacian.innerIndexPtr();
-  m_cholesky.cholmod().print = 0;  // a singular or indefinite operator is reported through the status, not printed
-  // The symbolic analysis (AMD ordering, elimination tree) is kept while the pattern repeats (a fluid at rest, or
-  // steps whose remeshing kept the connectivity).
-  const bool samePattern =
-      m_analyzed && m_analyzedOuter.size() == static_cast<std::size_t>(np + 1) &&
-      std::equal(m_analyzedOuter.begin(), m_analyzedOuter.end(), pOuter) &&
-      m_analyzedInner.size() == static_cast<std::size_t>(m_laplacian.nonZeros()) &&
-      std::equal(m_analyzedInner.begin(), m_analyzedInner.end(), pInner);
+  cholmod_common& common = m_cholesky.cholmod();
+  common.print = 0;  // a singular or indefinite operator is reported through the status, not printed
+  // CHOLMOD factorizes m_permuted as given: the natural order, no postordering (the fill-reducing order is ours).
+  common.nmethods = 1;
+  common.method[0].ordering = CHOLMOD_NATURAL;
+  common.postorder = 0;
   auto start = Clock::now();
-  if (!samePattern) {
-    m_cholesky.analyzePattern(m_laplacian);
+
+  // The elimination order. A remeshed step's Laplacian differs from the last one by a few edges, so the last AMD
+  // ordering, carried by node, keeps nearly all its quality (docs/fluid.md "Fractional step"). AMD runs again when
+  // more than kNewPressureFraction of the pressures have no rank, or when the carried order's factor would need
+  // kFillGrowth more nonzeros or kFlopGrowth more flops per entry of P than the last AMD ordering's.
+  constexpr double kNewPressureFraction = 0.05;
+  constexpr double kFillGrowth = 1.3;
+  constexpr double kFlopGrowth = 2.0;
+  int unranked = 0;
+  for (int i = 0; i < np; ++i) unranked += carriedRank(m_pressureKey[i]) < 0;
+  bool fresh = m_rankByKey.empty() || unranked > kNewPressureFraction * np;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    if (!orderLaplacian(fresh)) return false;
+    // The symbolic analysis (elimination tree, column counts) when the permuted pattern changed.
+    const int* pOuter = m_permuted.outerIndexPtr();
+    const int* pInner = m_permuted.innerIndexPtr();
+    const bool samePattern =
+        m_analyzed && m_analyzedOuter.size() == static_cast<std::size_t>(np + 1) &&
+        std::equal(m_analyzedOuter.begin(), m_analyzedOuter.end(), pOuter) &&
+        m_analyzedInner.size() == static_cast<std::size_t>(m_permuted.nonZeros()) &&
+        std::equal(m_analyzedInner.begin(), m_analyzedInner.end(), pInner);
+    if (samePattern) break;
+    m_cholesky.analyzePattern(m_permuted);
     m_analyzedOuter.assign(pOuter, pOuter + np + 1);
-    m_analyzedInner.assign(pInner, pInner + m_laplacian.nonZeros());
+    m_analyzedInner.assign(pInner, pInner + m_permuted.nonZeros());
     m_analyzed = true;
     ++m_analyses;
+    const double entries = std::max<double>(1.0, static_cast<double>(m_permuted.nonZeros()));
+    m_fill = common.lnz / entries;
+    m_flops = common.fl / entries;
+    if (fresh) {
+      m_freshFill = m_fill;
+      m_freshFlops = m_flops;
+      break;
+    }
+    if (m_fill <= kFillGrowth * m_freshFill && m_flops <= kFlopGrowth * m_freshFlops) break;
+    fresh = true;  // the carried order has aged: AMD on this step's pattern
   }
   *analysisSeconds += secondsSince(start);
   start = Clock::now();
-  m_cholesky.factorize(m_laplacian);
+  m_cholesky.factorize(m_permuted);
   *factorSeconds += secondsSince(start);
   return m_cholesky.info() == Eigen::Success;
 }
@@ -399,7 +506,13 @@ void PressureSplit::applyInto(const Eigen::VectorXd& r, Eigen::VectorXd& y) cons
     for (Eigen::Index i = 0; i < np; ++i) rp(i) = r(m_pressure[i]);
     // The block products by rows (the sums of Eigen's column products, in the same order: bitwise the same).
     m_groupsDivergence.accumulate<true, false>(m_divergence, velocity.data(), rp.data());
-    const Eigen::VectorXd pressure = -m_cholesky.solve(rp);
+    Eigen::VectorXd& permuted = m_workPermuted;
+    permuted.resize(np);
+    for (Eigen::Index k = 0; k < np; ++k) permuted(k) = rp(m_order[k]);
+    const Eigen::VectorXd solved = m_cholesky.solve(permuted);
+    Eigen::VectorXd& pressure = m_workSolved;
+    pressure.resize(np);
+    for (Eigen::Index k = 0; k < np; ++k) pressure(m_order[k]) = -solved(k);
     m_workGradient.resize(nv);
     m_groupsGradient.accumulate<false, true>(m_gradient, pressure.data(), m_workGradient.data());
     // 3. Velocity correction by the pressure gradient.

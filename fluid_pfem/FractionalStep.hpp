@@ -23,6 +23,7 @@
 #include <array>
 #include <chrono>
 #include <ctime>
+#include <cstdint>
 #include <vector>
 
 #include "fluid_pfem/Particles.hpp"
@@ -112,8 +113,17 @@ class PressureSplit {
   /// One application of the split to a residual r of K: y ~ K^-1 r (predictor, Poisson, correction).
   Eigen::VectorXd apply(const Eigen::VectorXd& r) const;
 
+  /// Stable ids of the nodes (PspgSolver: the particles' tags), under which the elimination order of P is carried
+  /// from step to step while the nodes are renumbered; without them, node indices.
+  void keyNodes(const std::vector<std::int64_t>& keys) { m_nodeKeys = keys; }
+
   /// Symbolic analyses of P so far (one per step whose pattern differs from the previous step's).
   int analyses() const { return m_analyses; }
+  /// AMD orderings so far (the first setup, then when the carried order's fill grew or many pressures are new).
+  int orderings() const { return m_orderings; }
+  /// nnz(L) / nnz(triu P) of the last analysis, and with the last AMD ordering.
+  double fill() const { return m_fill; }
+  double freshFill() const { return m_freshFill; }
 
  private:
   /// m_laplacian = the compact Laplacian sum_e (dt / rho_e) A_e gradN gradN^T + boundaryDiagonal, on the pp pattern.
@@ -135,7 +145,10 @@ class PressureSplit {
   std::vector<char> m_wideVelocity, m_widePressure;
   std::vector<int> m_ppOuter, m_ppInner, m_stamp, m_schurOuter, m_schurInner;
   std::vector<double> m_ppValues, m_schurCompact, m_schurProduct;
-  /// Analyze (when the pattern changed) and factorize m_laplacian; false if CHOLMOD fails.
+  /// The elimination order of m_laplacian (fresh: AMD; else the carried ranks) and m_permuted from it; false if
+  /// AMD fails.
+  bool orderLaplacian(bool fresh);
+  /// Order, analyze (when the permuted pattern changed) and factorize m_laplacian; false if CHOLMOD fails.
   bool factorizeLaplacian(double* analysisSeconds, double* factorSeconds);
 
   /// Copy K's off-diagonal blocks' values into m_gradient, m_divergence and set the inverse predictor diagonal
@@ -151,12 +164,24 @@ class PressureSplit {
   Eigen::VectorXd m_inverseDiagonal;  ///< 1 / A_d per velocity unknown
   Eigen::VectorXd m_weight;     ///< per unknown: 1 for momentum rows, continuityScale for continuity rows
   SparseMatrix m_laplacian;     ///< P on the pressure unknowns
-  Eigen::CholmodSimplicialLLT<SparseMatrix, Eigen::Lower> m_cholesky;
+  /// P's upper triangle in the elimination order (row/column k: pressure m_order[k]); CHOLMOD factorizes it as given.
+  SparseMatrix m_permuted;
+  Eigen::CholmodSimplicialLLT<SparseMatrix, Eigen::Upper> m_cholesky;
+  std::vector<int> m_order, m_inverseOrder;  ///< elimination order: position -> pressure, pressure -> position
+  std::vector<std::int64_t> m_nodeKeys;      ///< keyNodes()
+  std::vector<std::int64_t> m_pressureKey;   ///< per pressure: its node's key (-1 - index without nodePressure)
+  std::vector<std::pair<std::int64_t, int>> m_rankByKey;  ///< (key, position in the last AMD ordering), sorted
+  int carriedRank(std::int64_t key) const;   ///< -1: not in the last AMD ordering
+  std::vector<std::pair<long, int>> m_byRank;
+  std::vector<int> m_permutedCount;
+  double m_freshFill = 0, m_freshFlops = 0;  ///< nnz(L), flops per nnz(triu P) with the last AMD ordering
+  double m_fill = 0, m_flops = 0;            ///< the same with the order of the last analysis
+  int m_orderings = 0;
   bool m_hasPressure = false;
   bool m_analyzed = false;
   int m_analyses = 0;
   std::vector<int> m_analyzedOuter, m_analyzedInner;  ///< pattern of the last analysis
-  mutable Eigen::VectorXd m_workVelocity, m_workPressure, m_workGradient;
+  mutable Eigen::VectorXd m_workVelocity, m_workPressure, m_workGradient, m_workPermuted, m_workSolved;
   /// Row groups of K and of its off-diagonal blocks (the products' loops).
   RowGroups m_groupsK, m_groupsDivergence, m_groupsGradient;
   void multiply(const RowMatrixView& K, const Eigen::VectorXd& x, Eigen::VectorXd& y) const;

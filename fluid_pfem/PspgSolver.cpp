@@ -554,6 +554,7 @@ bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh, c
       }
     }
     const double timedBefore = result.timings.analysis + result.timings.factorization;
+    m_split.keyNodes(particles.tag);
     const bool ready = m_split.setup(byRows(), m_isPressure, x, mesh.triangles, density, nodePressure, dt,
                                      &result.timings.analysis, &result.timings.factorization, boundaryDiagonal,
                                      settings.splitPreconditioner != SplitPreconditioner::Compact ? &m_predictorDiagonal : nullptr,

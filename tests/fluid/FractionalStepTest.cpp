@@ -4,12 +4,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <map>
 
 #include "GridMesh.hpp"
 #include "fluid_pfem/FractionalStep.hpp"
 #include "fluid_pfem/PspgSolver.hpp"
+#include "fluid_pfem/Remesher.hpp"
 
 using namespace pfsi::fluid;
 using pfsi::SolveStatus;
@@ -108,6 +111,107 @@ TEST(FractionalStep, PressureLaplacianIsExactOnLinearAndQuadraticFields) {
   // The split on a pure pressure system returns P^-1 of the negated residual: r = -P q gives q back.
   const Eigen::VectorXd q = split.apply(-(P * quadratic));
   EXPECT_NEAR((q - quadratic).norm(), 0, 1e-10 * quadratic.norm());
+}
+
+namespace {
+
+/// The compact-Laplacian split of a pure pressure system on `triangles` over `x` (every node a pressure except node
+/// `fixed`), node keys `keys`; returns P.
+Eigen::SparseMatrix<double> setupPressureSplit(PressureSplit& split, const std::vector<Vec2>& x,
+                                               const std::vector<std::array<int, 3>>& triangles, int fixed,
+                                               const std::vector<std::int64_t>& keys) {
+  const int n = static_cast<int>(x.size());
+  std::vector<int> nodePressure(n, -1);
+  int next = 0;
+  for (int a = 0; a < n; ++a)
+    if (a != fixed) nodePressure[a] = next++;
+  std::vector<Eigen::Triplet<double>> triplets;
+  for (const auto& t : triangles)
+    for (int a : t)
+      for (int b : t)
+        if (nodePressure[a] >= 0 && nodePressure[b] >= 0) triplets.emplace_back(nodePressure[a], nodePressure[b], 1.0);
+  Eigen::SparseMatrix<double> K(next, next);
+  K.setFromTriplets(triplets.begin(), triplets.end());
+  const RowMatrix byRows = K;
+  split.keyNodes(keys);
+  double analysis = 0, factorization = 0;
+  EXPECT_TRUE(split.setup(rowView(byRows), std::vector<char>(next, 1), x, triangles,
+                          std::vector<double>(triangles.size(), 1000.0), nodePressure, 1e-3, &analysis,
+                          &factorization));
+  return split.laplacian();
+}
+
+/// |apply(-P q) - q| / |q| for a smooth q: the split's Poisson solve with whatever elimination order it used.
+double poissonError(const PressureSplit& split, const Eigen::SparseMatrix<double>& P) {
+  Eigen::VectorXd q(P.rows());
+  for (Eigen::Index i = 0; i < q.size(); ++i) q(i) = std::sin(0.37 * static_cast<double>(i)) + 2;
+  return (split.apply(-(P * q)) - q).norm() / q.norm();
+}
+
+}  // namespace
+
+TEST(FractionalStep, EliminationOrderIsCarriedByNodeKeyAcrossRemeshedSteps) {
+  // A 16 x 16 grid's Laplacian, AMD-ordered on the first setup. The next setups keep that order, carried by the
+  // nodes' keys: a moved mesh (same connectivity: no new analysis either), the same mesh renumbered (nodes in
+  // reverse order, keys with them), a few edges flipped. Each solves P exactly, and the carried order's fill stays
+  // within 1.3 of a fresh AMD ordering's. Many nodes new to the pressure set (other keys) bring a fresh ordering.
+  Particles particles;
+  FluidMesh mesh;
+  test::makeGrid(16, 16, 0.1, {false, false, false, false}, particles, mesh);
+  const int n = static_cast<int>(particles.size());
+  std::vector<std::int64_t> keys(n);
+  for (int a = 0; a < n; ++a) keys[a] = 5000 + 7 * a;
+  std::vector<Vec2> x = particles.x;
+  PressureSplit split;
+  Eigen::SparseMatrix<double> P = setupPressureSplit(split, x, mesh.triangles, 0, keys);
+  EXPECT_EQ(split.orderings(), 1);
+  EXPECT_EQ(split.analyses(), 1);
+  EXPECT_LT(poissonError(split, P), 1e-10);
+
+  for (int a = 0; a < n; ++a) x[a] += 0.003 * Vec2(std::sin(1.7 * a), std::cos(2.3 * a));
+  P = setupPressureSplit(split, x, mesh.triangles, 0, keys);
+  EXPECT_EQ(split.orderings(), 1);
+  EXPECT_EQ(split.analyses(), 1);  // same pattern, same order: no analysis
+  EXPECT_LT(poissonError(split, P), 1e-10);
+
+  // Renumbered: node a becomes n - 1 - a (its key and position with it); node n - 1 (old 0) keeps p prescribed.
+  std::vector<Vec2> xr(n);
+  std::vector<std::int64_t> keysr(n);
+  for (int a = 0; a < n; ++a) {
+    xr[n - 1 - a] = x[a];
+    keysr[n - 1 - a] = keys[a];
+  }
+  std::vector<std::array<int, 3>> tr = mesh.triangles;
+  for (auto& t : tr)
+    for (int& a : t) a = n - 1 - a;
+  // A few edges flipped: pairs of triangles sharing a diagonal in the grid's first row.
+  for (std::size_t e = 0; e + 1 < 12; e += 4) {
+    const std::array<int, 3> a = tr[e], b = tr[e + 1];
+    std::vector<int> shared, other;
+    for (int u : a) (std::find(b.begin(), b.end(), u) != b.end() ? shared : other).push_back(u);
+    for (int u : b)
+      if (std::find(a.begin(), a.end(), u) == a.end()) other.push_back(u);
+    if (shared.size() != 2 || other.size() != 2) continue;
+    tr[e] = {other[0], shared[0], other[1]};
+    tr[e + 1] = {other[1], shared[1], other[0]};
+    for (std::size_t f : {e, e + 1})
+      if (signedArea(xr[tr[f][0]], xr[tr[f][1]], xr[tr[f][2]]) < 0) std::swap(tr[f][1], tr[f][2]);
+  }
+  P = setupPressureSplit(split, xr, tr, n - 1, keysr);
+  EXPECT_EQ(split.orderings(), 1);
+  EXPECT_EQ(split.analyses(), 2);
+  EXPECT_LT(poissonError(split, P), 1e-10);
+  EXPECT_LE(split.fill(), 1.3 * split.freshFill());
+  PressureSplit fresh;
+  const Eigen::SparseMatrix<double> Pf = setupPressureSplit(fresh, xr, tr, n - 1, keysr);
+  EXPECT_EQ(fresh.orderings(), 1);
+  EXPECT_NEAR((Eigen::MatrixXd(P) - Eigen::MatrixXd(Pf)).norm(), 0, 0);  // the order does not change P
+
+  // Other keys: no pressure has a rank, AMD again.
+  for (auto& k : keysr) k += 1;
+  P = setupPressureSplit(split, xr, tr, n - 1, keysr);
+  EXPECT_EQ(split.orderings(), 2);
+  EXPECT_LT(poissonError(split, P), 1e-10);
 }
 
 TEST(FractionalStep, LumpedSchurSplitIsTheExactInverseOfAnInviscidSystem) {
