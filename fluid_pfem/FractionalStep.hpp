@@ -143,8 +143,11 @@ class PressureSplit {
                            const std::vector<char>& wideUnknowns);
   // buildSchurLaplacian()'s work arrays (kept: no allocation per step once sized).
   std::vector<char> m_wideVelocity, m_widePressure;
-  std::vector<int> m_ppOuter, m_ppInner, m_stamp, m_schurOuter, m_schurInner;
-  std::vector<double> m_ppValues, m_schurCompact, m_schurProduct;
+  std::vector<int> m_ppOuter, m_ppInner, m_stamp, m_position, m_schurOuter, m_schurInner, m_pressureNode,
+      m_elementStart, m_elementsAround, m_columnRows;
+  std::vector<double> m_ppValues, m_schurValues, m_elementFactor, m_columnCompact, m_columnProduct, m_columnHalf;
+  std::vector<Eigen::Matrix<double, 3, 2>> m_elementGradient;
+  std::vector<char> m_elementEnters;
   /// The elimination order of m_laplacian (fresh: AMD; else the carried ranks) and m_permuted from it; false if
   /// AMD fails.
   bool orderLaplacian(bool fresh);
