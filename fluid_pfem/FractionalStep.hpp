@@ -59,8 +59,8 @@ class RowGroups {
   /// Find the groups (up to three rows each) of the pattern (outer, inner) with `rows` rows.
   void build(const int* outer, const int* inner, int rows);
   /// y += M x (Negate: y -= M x; Assign: y = M x, y's values unread) for M = (outer, inner, values) with build()'s
-  /// pattern, each row's sum from y_i (Assign: 0) over its columns in increasing order: the sums of Eigen's column
-  /// product of the same matrix, term by term, so bitwise the same.
+  /// pattern. Each row's sum is taken in interleaved partial sums (independent addition chains): deterministic, and
+  /// within round-off of a sequential sum.
   template <bool Negate, bool Assign>
   void accumulate(const int* outer, const int* inner, const double* values, const double* x, double* y) const;
   template <bool Negate, bool Assign>

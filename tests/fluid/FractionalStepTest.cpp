@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <map>
 
 #include "GridMesh.hpp"
@@ -476,12 +477,12 @@ TEST(FractionalStep, FailuresAreReportedAndTheStateKept) {
   EXPECT_EQ(solver.step(particles, mesh, {{1000, 1e-3}}, settings, 1e-2).status, SolveStatus::NotConverged);
 }
 
-TEST(FractionalStep, RowProductsAreBitwiseEigensColumnProducts) {
-  // A node-block pattern (nodes with 3, 2 or 1 unknowns, coupled to their neighbours on a ring and to a hub), random
-  // values: RowGroups' y = M x, y += M x and y -= M x on M by rows equal Eigen's column products of M to the last
-  // bit (same sums, same order), which keeps the fractional step's iterates independent of the storage. Its groups
-  // are the nodes (consecutive rows with the same columns); a rectangular block (the rows of a node's velocity
-  // unknowns against pressure columns) is grouped by its own rows.
+TEST(FractionalStep, RowProductsAreEigensColumnProductsToRoundOff) {
+  // A node-block pattern (nodes with 3, 2 or 1 unknowns, coupled to their neighbours on a ring and to a hub: rows of
+  // every length parity), random values: RowGroups' y = M x, y += M x and y -= M x on M by rows equal Eigen's column
+  // products of M within round-off (|difference| <= 8 eps (|M| |x| + |y0|) per row: the partial sums only reorder
+  // the additions), and repeat to the last bit. Its groups are the nodes (consecutive rows with the same columns); a
+  // rectangular block (the rows of a node's velocity unknowns against pressure columns) is grouped by its own rows.
   const int nodes = 40;
   std::vector<int> first(nodes + 1, 0), count(nodes);
   for (int a = 0; a < nodes; ++a) {
@@ -517,21 +518,28 @@ TEST(FractionalStep, RowProductsAreBitwiseEigensColumnProducts) {
     y0(i) = std::cos(1.3 * i);
   }
   const RowMatrix byRows = K;
+  const double eps = std::numeric_limits<double>::epsilon();
+  const Eigen::VectorXd bound = Eigen::SparseMatrix<double>(K.cwiseAbs()) * x.cwiseAbs();
+  auto near = [&](const Eigen::VectorXd& got, const Eigen::VectorXd& want, const Eigen::VectorXd& scale) {
+    for (Eigen::Index i = 0; i < got.size(); ++i) EXPECT_LE(std::abs(got(i) - want(i)), 8 * eps * scale(i)) << i;
+  };
   RowGroups rows;
   rows.build(byRows.outerIndexPtr(), byRows.innerIndexPtr(), n);
   EXPECT_EQ(rows.groups(), static_cast<std::size_t>(nodes));
   Eigen::VectorXd expected = Eigen::VectorXd::Zero(n), y = Eigen::VectorXd::Zero(n);
   expected.noalias() = K * x;
   rows.accumulate<false, false>(byRows, x.data(), y.data());
-  for (int i = 0; i < n; ++i) EXPECT_EQ(y(i), expected(i)) << i;
-  Eigen::VectorXd assignedK = Eigen::VectorXd::Constant(n, 7.0);
+  near(y, expected, bound);
+  Eigen::VectorXd assignedK = Eigen::VectorXd::Constant(n, 7.0), again = Eigen::VectorXd::Constant(n, -3.0);
   rows.accumulate<false, true>(byRows, x.data(), assignedK.data());
-  for (int i = 0; i < n; ++i) EXPECT_EQ(assignedK(i), expected(i)) << i;
+  rows.accumulate<false, true>(byRows, x.data(), again.data());
+  near(assignedK, expected, bound);
+  for (int i = 0; i < n; ++i) EXPECT_EQ(assignedK(i), again(i)) << i;  // deterministic
   expected = y0;
   expected.noalias() -= K * x;
   y = y0;
   rows.accumulate<true, false>(byRows, x.data(), y.data());
-  for (int i = 0; i < n; ++i) EXPECT_EQ(y(i), expected(i)) << i;
+  near(y, expected, bound + y0.cwiseAbs());
 
   // Rectangular: M = K's rows of the first two unknowns of each node against its third ones.
   std::vector<int> rowOf(n, -1), columnOf(n, -1);
@@ -550,11 +558,12 @@ TEST(FractionalStep, RowProductsAreBitwiseEigensColumnProducts) {
   rectangular.build(mByRows.outerIndexPtr(), mByRows.innerIndexPtr(), mr);
   EXPECT_LT(rectangular.groups(), static_cast<std::size_t>(mr));  // the two velocity rows of a node: one group
   const Eigen::VectorXd xc = x.head(mc);
+  const Eigen::VectorXd boundM = Eigen::SparseMatrix<double>(M.cwiseAbs()) * xc.cwiseAbs();
   Eigen::VectorXd expectedM = Eigen::VectorXd::Zero(mr), yM = Eigen::VectorXd::Zero(mr);
   expectedM.noalias() = M * xc;
   rectangular.accumulate<false, false>(mByRows, xc.data(), yM.data());
   Eigen::VectorXd assigned = Eigen::VectorXd::Constant(mr, 7.0);
   rectangular.accumulate<false, true>(mByRows, xc.data(), assigned.data());
-  for (int i = 0; i < mr; ++i) EXPECT_EQ(assigned(i), expectedM(i)) << i;
-  for (int i = 0; i < mr; ++i) EXPECT_EQ(yM(i), expectedM(i)) << i;
+  near(assigned, expectedM, boundM);
+  near(yM, expectedM, boundM);
 }
