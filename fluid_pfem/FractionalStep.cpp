@@ -62,10 +62,13 @@ bool PressureSplit::setup(const RowMatrixView& K, const std::vector<char>& isPre
                         m_laplacian.outerIndexPtr()};
   for (int block = 1; block < 4; ++block) blockOuter[block][0] = 0;
   int fill[4] = {0, 0, 0, 0};
+  m_fromK[0].resize(counts[1]);
+  m_fromK[1].resize(counts[2]);
   for (int r = 0; r < n; ++r) {
     const int row = kind[r] ? 2 : 0;
     for (int k = outer[r]; k < outer[r + 1]; ++k) {
       const int block = row + (kind[inner[k]] ? 1 : 0);
+      if (block == 1 || block == 2) m_fromK[block - 1][fill[block]] = k;
       if (block != 0) blockInner[block][fill[block]++] = local[inner[k]];
     }
     // Close the row of the blocks whose rows are of r's kind.
@@ -335,16 +338,20 @@ bool PressureSplit::orderLaplacian(bool fresh) {
     std::sort(m_rankByKey.begin(), m_rankByKey.end());
     ++m_orderings;
   } else {
-    // By the carried rank; pressures without one first (eliminated first, a pressure's fill stays among its
-    // neighbours).
-    std::vector<std::pair<long, int>>& byRank = m_byRank;
-    byRank.resize(np);
+    // By the carried rank (m_carried, factorizeLaplacian()); pressures without one first, in index order
+    // (eliminated first, a pressure's fill stays among its neighbours).
+    std::vector<int>& atRank = m_atRank;
+    atRank.assign(m_rankByKey.size(), -1);
+    int k = 0;
     for (int i = 0; i < np; ++i) {
-      const int rank = carriedRank(m_pressureKey[i]);
-      byRank[i] = {rank >= 0 ? rank : -np + i, i};
+      if (m_carried[i] < 0)
+        m_order[k++] = i;
+      else
+        atRank[m_carried[i]] = i;
     }
-    std::sort(byRank.begin(), byRank.end());
-    for (int k = 0; k < np; ++k) m_order[k] = byRank[k].second;
+    for (int i : atRank)
+      if (i >= 0) m_order[k++] = i;
+    if (k != np) return orderLaplacian(true);  // two pressures under one key: no carried order
   }
   m_inverseOrder.resize(np);
   for (int k = 0; k < np; ++k) m_inverseOrder[m_order[k]] = k;
@@ -408,7 +415,11 @@ bool PressureSplit::factorizeLaplacian(double* analysisSeconds, double* factorSe
   constexpr double kFillGrowth = 1.3;
   constexpr double kFlopGrowth = 2.0;
   int unranked = 0;
-  for (int i = 0; i < np; ++i) unranked += carriedRank(m_pressureKey[i]) < 0;
+  m_carried.resize(np);
+  for (int i = 0; i < np; ++i) {
+    m_carried[i] = carriedRank(m_pressureKey[i]);
+    unranked += m_carried[i] < 0;
+  }
   bool fresh = m_rankByKey.empty() || unranked > kNewPressureFraction * np;
   for (int attempt = 0; attempt < 2; ++attempt) {
     if (!orderLaplacian(fresh)) return false;
@@ -445,23 +456,12 @@ bool PressureSplit::factorizeLaplacian(double* analysisSeconds, double* factorSe
 }
 
 void PressureSplit::splitBlocks(const RowMatrixView& K, const Eigen::VectorXd& predictorDiagonal) {
-  // The same pass over K as setup()'s: each block's values come in the order of its compressed storage.
-  const int n = static_cast<int>(K.rows());
-  const int* outer = K.outerIndexPtr();
-  const int* inner = K.innerIndexPtr();
+  // The blocks' entries at their places in K (setup()'s lists, in increasing order).
   const double* values = K.valuePtr();
-  const char* kind = m_isPressure.data();
   double* gradient = m_gradient.valuePtr();
   double* divergence = m_divergence.valuePtr();
-  for (int r = 0; r < n; ++r) {
-    if (kind[r]) {
-      for (int k = outer[r]; k < outer[r + 1]; ++k)
-        if (!kind[inner[k]]) *divergence++ = values[k];
-    } else {
-      for (int k = outer[r]; k < outer[r + 1]; ++k)
-        if (kind[inner[k]]) *gradient++ = values[k];
-    }
-  }
+  for (std::size_t q = 0; q < m_fromK[0].size(); ++q) gradient[q] = values[m_fromK[0][q]];
+  for (std::size_t q = 0; q < m_fromK[1].size(); ++q) divergence[q] = values[m_fromK[1][q]];
   const Eigen::Index nv = static_cast<Eigen::Index>(m_velocity.size());
   m_inverseDiagonal.resize(nv);
   for (Eigen::Index i = 0; i < nv; ++i) {

@@ -164,6 +164,7 @@ class PressureSplit {
   std::vector<char> m_isPressure;
   RowMatrix m_gradient;         ///< K_vp block (= -G), velocity rows x pressure columns, by rows
   RowMatrix m_divergence;       ///< K_pv block (= -D), pressure rows x velocity columns, by rows
+  std::vector<int> m_fromK[2];  ///< per entry of m_gradient, m_divergence: its place in K's values
   Eigen::VectorXd m_inverseDiagonal;  ///< 1 / A_d per velocity unknown
   Eigen::VectorXd m_weight;     ///< per unknown: 1 for momentum rows, continuityScale for continuity rows
   SparseMatrix m_laplacian;     ///< P on the pressure unknowns
@@ -175,7 +176,8 @@ class PressureSplit {
   std::vector<std::int64_t> m_pressureKey;   ///< per pressure: its node's key (-1 - index without nodePressure)
   std::vector<std::pair<std::int64_t, int>> m_rankByKey;  ///< (key, position in the last AMD ordering), sorted
   int carriedRank(std::int64_t key) const;   ///< -1: not in the last AMD ordering
-  std::vector<std::pair<long, int>> m_byRank;
+  std::vector<int> m_carried;  ///< per pressure: its carried rank, -1 if none (factorizeLaplacian())
+  std::vector<int> m_atRank;   ///< orderLaplacian(): carried rank -> pressure
   std::vector<int> m_permutedCount;
   double m_freshFill = 0, m_freshFlops = 0;  ///< nnz(L), flops per nnz(triu P) with the last AMD ordering
   double m_fill = 0, m_flops = 0;            ///< the same with the order of the last analysis

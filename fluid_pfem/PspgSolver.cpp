@@ -29,23 +29,25 @@ double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-/// Per triangle, bit k set when its edge (t[k], t[k+1]) is in no other kept triangle: each edge is looked up among
-/// the triangles around its first node (a node-to-triangle incidence, no sort of the 3E edges).
-std::vector<unsigned char> singleEdgeMask(const FluidMesh& mesh) {
-  const std::size_t nt = mesh.triangles.size();
-  int nodes = 0;
-  for (const auto& t : mesh.triangles)
-    for (int a : t) nodes = std::max(nodes, a + 1);
-  std::vector<int> start(nodes + 1, 0);
+/// Node-to-triangle incidence: the entries start[a] .. start[a + 1] of `around` are 3 e + k for each triangle e
+/// whose corner k is node a, in increasing e.
+void triangleIncidence(const FluidMesh& mesh, std::size_t nodes, std::vector<int>& start, std::vector<int>& around,
+                       std::vector<int>& work) {
+  start.assign(nodes + 1, 0);
   for (const auto& t : mesh.triangles)
     for (int a : t) ++start[a + 1];
-  for (int a = 0; a < nodes; ++a) start[a + 1] += start[a];
-  std::vector<int> around(start[nodes]);
-  {
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (std::size_t e = 0; e < nt; ++e)
-      for (int a : mesh.triangles[e]) around[fill[a]++] = static_cast<int>(e);
-  }
+  for (std::size_t a = 0; a < nodes; ++a) start[a + 1] += start[a];
+  around.resize(start[nodes]);
+  work.assign(start.begin(), start.end() - 1);
+  for (std::size_t e = 0; e < mesh.triangles.size(); ++e)
+    for (int k = 0; k < 3; ++k) around[work[mesh.triangles[e][k]]++] = static_cast<int>(3 * e + k);
+}
+
+/// Per triangle, bit k set when its edge (t[k], t[k+1]) is in no other kept triangle: each edge is looked up among
+/// the triangles around its first node (triangleIncidence(), no sort of the 3E edges).
+std::vector<unsigned char> singleEdgeMask(const FluidMesh& mesh, const std::vector<int>& start,
+                                          const std::vector<int>& around) {
+  const std::size_t nt = mesh.triangles.size();
   std::vector<unsigned char> mask(nt, 0);
   for (std::size_t e = 0; e < nt; ++e) {
     const auto& t = mesh.triangles[e];
@@ -53,7 +55,7 @@ std::vector<unsigned char> singleEdgeMask(const FluidMesh& mesh) {
       const int a = t[k], b = t[(k + 1) % 3];
       bool shared = false;
       for (int q = start[a]; q < start[a + 1] && !shared; ++q) {
-        const int f = around[q];
+        const int f = around[q] / 3;
         if (f == static_cast<int>(e)) continue;
         const auto& u = mesh.triangles[f];
         shared = u[0] == b || u[1] == b || u[2] == b;
@@ -62,6 +64,15 @@ std::vector<unsigned char> singleEdgeMask(const FluidMesh& mesh) {
     }
   }
   return mask;
+}
+
+std::vector<unsigned char> singleEdgeMask(const FluidMesh& mesh) {
+  int nodes = 0;
+  for (const auto& t : mesh.triangles)
+    for (int a : t) nodes = std::max(nodes, a + 1);
+  std::vector<int> start, around, work;
+  triangleIncidence(mesh, static_cast<std::size_t>(nodes), start, around, work);
+  return singleEdgeMask(mesh, start, around);
 }
 
 /// Nodal loads of p_ext on the free-surface edges (boundary edges of the kept triangles that are not wall-wall).
@@ -150,7 +161,7 @@ void PspgSolver::numberUnknowns(const Particles& particles, const FluidMesh& mes
   // Free-surface edges (boundary edges of the kept triangles that are not wall-wall) per element, for the penalty.
   m_surfaceEdges.assign(mesh.triangles.size(), 0);
   if (weakSurface) {
-    const std::vector<unsigned char> single = singleEdgeMask(mesh);
+    const std::vector<unsigned char> single = singleEdgeMask(mesh, m_incidenceStart, m_incidence);
     for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
       const auto& t = mesh.triangles[e];
       for (int k = 0; k < 3; ++k) {
@@ -209,19 +220,8 @@ void PspgSolver::buildPattern(const FluidMesh& mesh) {
       for (int i = 0; i < m_unknownCount[a]; ++i)
         if (ids[kind] >= 0 && m_unknownsOf[3 * a + i] == ids[kind]) within[3 * a + kind] = i;
   }
-  // Node-to-triangle incidence (triangle * 3 + corner).
+  // (m_incidence: step()'s node-to-triangle incidence.)
   const std::size_t nt = mesh.triangles.size();
-  m_incidenceStart.assign(n + 1, 0);
-  for (const auto& t : mesh.triangles)
-    for (int a : t) ++m_incidenceStart[a + 1];
-  for (std::size_t a = 0; a < n; ++a) m_incidenceStart[a + 1] += m_incidenceStart[a];
-  m_incidence.resize(m_incidenceStart[n]);
-  {
-    std::vector<int>& fill = m_stamp;
-    fill.assign(m_incidenceStart.begin(), m_incidenceStart.end() - 1);
-    for (std::size_t e = 0; e < nt; ++e)
-      for (int k = 0; k < 3; ++k) m_incidence[fill[mesh.triangles[e][k]]++] = static_cast<int>(3 * e + k);
-  }
   // Per node b: its neighbours (the nodes sharing a triangle with it, b included) in increasing order, the offset
   // of each within b's columns (the unknowns of the neighbours before it), and, for each triangle around b, the
   // offset of each element row within b's columns: slot = m_slotColumn[9e + c] + m_slotRow[27e + 9b + r], where
@@ -595,6 +595,7 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
   auto start = Clock::now();
   // The fractional step reads K by rows, the monolithic LU by columns.
   m_byRows = settings.scheme == FluidScheme::FractionalStep;
+  triangleIncidence(mesh, particles.size(), m_incidenceStart, m_incidence, m_stamp);
   numberUnknowns(particles, mesh, settings);
   buildPattern(mesh);
   // Element properties (fixed within the step: the nodes' bodies) and the areas of the current iterate.
