@@ -135,6 +135,7 @@ void FluidRecorder::recordStep(const FluidSimulation& sim, const StepReport& rep
   ++m_steps;
   m_iterationsSum += report.iterations;
   m_linearIterationsSum += report.linearIterations;
+  m_orderings += report.orderings;
   m_iterationsMax = std::max(m_iterationsMax, report.iterations);
   accumulateTimings(report);
 }
@@ -184,6 +185,8 @@ Json FluidRecorder::metrics() const {
   m["kinetic_energy_final"] = m_last.kineticEnergy;
   m["picard_iterations_mean"] = m_steps ? static_cast<double>(m_iterationsSum) / m_steps : 0.0;
   m["krylov_iterations_mean"] = m_steps ? static_cast<double>(m_linearIterationsSum) / m_steps : 0.0;
+  // Fractional step: accepted steps whose pressure Laplacian got a fresh AMD ordering (the others carried the last).
+  m["pressure_orderings"] = m_orderings;
   // Work of the effects (docs/effects.md): element systems that formed the viscous block / gravity terms.
   m["fluid_viscous_element_evaluations"] = m_viscousElements;
   m["fluid_gravity_element_evaluations"] = m_gravityElements;

@@ -54,6 +54,7 @@ class FluidRecorder {
   double m_steadyTime = 0, m_steadyForce = 0, m_steadyPressure = 0;
   int m_steps = 0, m_rejected = 0, m_iterationsSum = 0, m_iterationsMax = 0;
   long m_linearIterationsSum = 0;
+  int m_orderings = 0;
   long m_viscousElements = 0, m_gravityElements = 0;  ///< over accepted and rejected steps (the work done)
   double m_remeshSeconds = 0;
   PspgTimings m_solverSeconds;

@@ -39,6 +39,7 @@ StepReport FluidSimulation::attemptStep(double dt) {
   report.message = result.message;
   report.iterations = result.iterations;
   report.linearIterations = result.linearIterations;
+  report.orderings = result.orderings;
   report.viscousElements = result.viscousElements;
   report.gravityElements = result.gravityElements;
   report.solverTimings = result.timings;

@@ -20,6 +20,7 @@ struct StepReport {
   double dt = 0;
   int iterations = 0;
   int linearIterations = 0;  ///< fractional step: Krylov iterations (K products) over the step's Picard iterations
+  int orderings = 0;         ///< fractional step: AMD orderings of the pressure Laplacian this step (0 or 1)
   long viscousElements = 0;  ///< element systems that formed the viscous block (PspgStepResult)
   long gravityElements = 0;  ///< element systems that formed gravity terms (PspgStepResult)
   PspgTimings solverTimings;

@@ -43,24 +43,21 @@ void triangleIncidence(const FluidMesh& mesh, std::size_t nodes, std::vector<int
     for (int k = 0; k < 3; ++k) around[work[mesh.triangles[e][k]]++] = static_cast<int>(3 * e + k);
 }
 
-/// Per triangle, bit k set when its edge (t[k], t[k+1]) is in no other kept triangle: each edge is looked up among
-/// the triangles around its first node (triangleIncidence(), no sort of the 3E edges).
+/// Per triangle, bit k set when its edge (t[k], t[k+1]) is in no other kept triangle. The triangles are
+/// counter-clockwise, so an edge two of them share runs (a, b) in one and (b, a) in the other: around node a
+/// (triangleIncidence()), the edge to the corner after a is single unless that node is the corner before a in some
+/// triangle around a. `stamp`: work array.
 std::vector<unsigned char> singleEdgeMask(const FluidMesh& mesh, const std::vector<int>& start,
-                                          const std::vector<int>& around) {
-  const std::size_t nt = mesh.triangles.size();
-  std::vector<unsigned char> mask(nt, 0);
-  for (std::size_t e = 0; e < nt; ++e) {
-    const auto& t = mesh.triangles[e];
-    for (int k = 0; k < 3; ++k) {
-      const int a = t[k], b = t[(k + 1) % 3];
-      bool shared = false;
-      for (int q = start[a]; q < start[a + 1] && !shared; ++q) {
-        const int f = around[q] / 3;
-        if (f == static_cast<int>(e)) continue;
-        const auto& u = mesh.triangles[f];
-        shared = u[0] == b || u[1] == b || u[2] == b;
-      }
-      if (!shared) mask[e] |= static_cast<unsigned char>(1u << k);
+                                          const std::vector<int>& around, std::vector<int>& stamp) {
+  const std::size_t nodes = start.empty() ? 0 : start.size() - 1;
+  std::vector<unsigned char> mask(mesh.triangles.size(), 0);
+  stamp.assign(nodes, -1);
+  for (std::size_t a = 0; a < nodes; ++a) {
+    const int node = static_cast<int>(a);
+    for (int q = start[a]; q < start[a + 1]; ++q) stamp[mesh.triangles[around[q] / 3][(around[q] % 3 + 2) % 3]] = node;
+    for (int q = start[a]; q < start[a + 1]; ++q) {
+      const int e = around[q] / 3, k = around[q] % 3;
+      if (stamp[mesh.triangles[e][(k + 1) % 3]] != node) mask[e] |= static_cast<unsigned char>(1u << k);
     }
   }
   return mask;
@@ -72,7 +69,7 @@ std::vector<unsigned char> singleEdgeMask(const FluidMesh& mesh) {
     for (int a : t) nodes = std::max(nodes, a + 1);
   std::vector<int> start, around, work;
   triangleIncidence(mesh, static_cast<std::size_t>(nodes), start, around, work);
-  return singleEdgeMask(mesh, start, around);
+  return singleEdgeMask(mesh, start, around, work);
 }
 
 /// Nodal loads of p_ext on the free-surface edges (boundary edges of the kept triangles that are not wall-wall).
@@ -161,7 +158,7 @@ void PspgSolver::numberUnknowns(const Particles& particles, const FluidMesh& mes
   // Free-surface edges (boundary edges of the kept triangles that are not wall-wall) per element, for the penalty.
   m_surfaceEdges.assign(mesh.triangles.size(), 0);
   if (weakSurface) {
-    const std::vector<unsigned char> single = singleEdgeMask(mesh, m_incidenceStart, m_incidence);
+    const std::vector<unsigned char> single = singleEdgeMask(mesh, m_incidenceStart, m_incidence, m_stamp);
     for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
       const auto& t = mesh.triangles[e];
       for (int k = 0; k < 3; ++k) {
@@ -555,10 +552,12 @@ bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh, c
     }
     const double timedBefore = result.timings.analysis + result.timings.factorization;
     m_split.keyNodes(particles.tag);
+    const int orderingsBefore = m_split.orderings();
     const bool ready = m_split.setup(byRows(), m_isPressure, x, mesh.triangles, density, nodePressure, dt,
                                      &result.timings.analysis, &result.timings.factorization, boundaryDiagonal,
                                      settings.splitPreconditioner != SplitPreconditioner::Compact ? &m_predictorDiagonal : nullptr,
                                      wideNodes, wideUnknowns);
+    result.orderings += m_split.orderings() - orderingsBefore;
     // The split's pattern work (block patterns, the Laplacian's values) counts as assembly.
     result.timings.assembly +=
         secondsSince(start) - (result.timings.analysis + result.timings.factorization - timedBefore);

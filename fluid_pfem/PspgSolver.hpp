@@ -93,6 +93,7 @@ struct PspgStepResult {
   int iterations = 0;
   int factorizations = 0;           ///< numeric factorizations (LU of (v, p), or of the split's pressure Laplacian)
   int linearIterations = 0;         ///< fractional step: Krylov iterations (K products) over the Picard iterations
+  int orderings = 0;                ///< fractional step: AMD orderings of the pressure Laplacian (0 or 1 per step)
   long viscousElements = 0;         ///< element systems that formed the viscous block (mu != 0), over the iterations
   long gravityElements = 0;         ///< element systems that formed gravity terms (g != 0), over the iterations
   double correction = 0;            ///< last relative velocity correction |dv| / (|v| + floor)
