@@ -21,6 +21,10 @@ constexpr int kSplitMaxIterations = 300;
 /// (docs/fluid.md "Fractional step"; 1e-6 until 2026-12-17: the same solutions to 7-8 digits, 43 % fewer K products
 /// on the dam break).
 constexpr double kLinearToleranceFactor = 1e-2;
+/// The same for the first Picard iteration under the error_estimate rule, which never accepts it: 1 (the linear
+/// error left is within what Picard accepts, and the second iteration corrects it; 16 % fewer K products on the dam
+/// break, the same Picard count).
+constexpr double kFirstIterationToleranceFactor = 1.0;
 
 /// The solver's timers are CPU time of the calling thread: on the shared machine wall time mostly measures the load.
 using Clock = ThreadCpuClock;
@@ -467,7 +471,8 @@ std::vector<Vec2> PspgSolver::reactions(const Particles& particles, const FluidM
 }
 
 bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh, const PspgSettings& settings, double dt,
-                            const std::vector<Vec2>& x, int iteration, Eigen::VectorXd& u, PspgStepResult& result) {
+                            const std::vector<Vec2>& x, int iteration, Eigen::VectorXd& u, PspgStepResult& result,
+                            bool refine) {
   auto start = Clock::now();
   // Predictor operator: the lumped mass rho A / 3 / dt on this iterate's configuration (the viscous part is left to
   // the iteration): a rigid motion, whose viscous term vanishes, is then exact in one application.
@@ -480,7 +485,7 @@ bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh, c
       for (int j = 0; j < 2; ++j)
         if (m_dofs[a].velocity[j] >= 0) m_predictorDiagonal(m_dofs[a].velocity[j]) += m;
   }
-  if (iteration == 1) {
+  if (iteration == 1 && !refine) {
     // Once per step: the pressure Laplacian on the first iterate's configuration, and the start (v_n, p_n).
     std::vector<double> density(mesh.triangles.size());
     double densitySum = 0;
@@ -571,7 +576,14 @@ bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh, c
   }
   // The linear residual relative to the right-hand side (momentum rows ~ M v_n / dt), a fixed fraction of the Picard
   // tolerance (kLinearToleranceFactor); floor 1e-14.
-  const double tolerance = std::max(kLinearToleranceFactor * settings.picardTolerance, 1e-14);
+  // Under the error_estimate rule the first iterate is never accepted (the rule needs a contraction rate), and the
+  // second Picard iteration corrects whatever the first linear solve left: that solve needs only to be as accurate
+  // as what Picard accepts (docs/fluid.md "Fractional step").
+  // (If the first iterate is accepted after all, step() calls again with `refine` to finish its solve.)
+  const bool provisional = !refine && iteration == 1 && settings.picardCriterion == PicardCriterion::ErrorEstimate;
+  const double tolerance =
+      std::max((provisional ? kFirstIterationToleranceFactor : kLinearToleranceFactor) * settings.picardTolerance,
+               1e-14);
   const int its =
       m_split.solve(byRows(), m_rhs, m_predictorDiagonal, u, tolerance, kSplitMaxIterations, m_continuityScale,
                     settings.krylov);
@@ -585,6 +597,21 @@ bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh, c
   }
   result.linearIterations += its;
   return true;
+}
+
+void PspgSolver::unpack(const Eigen::VectorXd& u, const FluidMesh& mesh, const PspgSettings& settings,
+                        std::vector<Vec2>& v, std::vector<double>& p, double* change2, double* norm2) const {
+  for (std::size_t a = 0; a < v.size(); ++a) {
+    if (!mesh.inMesh[a]) continue;
+    const NodeDofs& d = m_dofs[a];
+    Vec2 va = d.fixedVelocity;
+    for (int j = 0; j < 2; ++j)
+      if (d.velocity[j] >= 0) va += d.basis.col(j) * u(d.velocity[j]);
+    if (change2) *change2 += (va - v[a]).squaredNorm();
+    if (norm2) *norm2 += va.squaredNorm();
+    v[a] = va;
+    p[a] = d.pressure >= 0 ? u(d.pressure) : settings.surfacePressure;
+  }
 }
 
 PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
@@ -687,17 +714,7 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
       return result;
     }
     double change2 = 0, norm2 = 0;
-    for (std::size_t a = 0; a < n; ++a) {
-      if (!mesh.inMesh[a]) continue;
-      const NodeDofs& d = m_dofs[a];
-      Vec2 va = d.fixedVelocity;
-      for (int j = 0; j < 2; ++j)
-        if (d.velocity[j] >= 0) va += d.basis.col(j) * u(d.velocity[j]);
-      change2 += (va - v[a]).squaredNorm();
-      norm2 += va.squaredNorm();
-      v[a] = va;
-      p[a] = d.pressure >= 0 ? u(d.pressure) : settings.surfacePressure;
-    }
+    unpack(u, mesh, settings, v, p, &change2, &norm2);
     const double correction = std::sqrt(change2) / (std::sqrt(norm2) + positionFloor);
     const double ratio = k == 1 ? 0.0 : correction / result.correction;
     // Contraction rate: the larger of the last two correction ratios (one ratio from iteration 2 on).
@@ -711,6 +728,17 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
     } else {
       result.errorEstimate = correction;
       converged = correction <= settings.picardTolerance;
+    }
+    if (converged && k == 1 && settings.scheme == FluidScheme::FractionalStep &&
+        settings.picardCriterion == PicardCriterion::ErrorEstimate) {
+      // The first iterate's solve was provisional (solveSplit): finish it before accepting the iterate.
+      if (!solveSplit(particles, mesh, settings, dt, x, k, u, result, true)) return result;
+      if (!u.allFinite()) {
+        result.status = SolveStatus::NotFinite;
+        result.message = "the linear solve returned NaN or Inf";
+        return result;
+      }
+      unpack(u, mesh, settings, v, p, nullptr, nullptr);
     }
   }
   if (!converged) {

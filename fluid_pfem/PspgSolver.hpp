@@ -140,9 +140,15 @@ class PspgSolver {
   /// Add an element's (transformed) matrix and right-hand side at its unknowns `index` (-1: none).
   void scatter(std::size_t element, const int* index, const ElementMatrix& A, const ElementVector& f, double* values);
   /// Fractional step: solve this iteration's system into u (warm start: the previous iterate; iteration 1 sets up
-  /// the split and starts from v_n, p_n). On failure fills result's status and message and returns false.
-  bool solveSplit(const Particles& particles, const FluidMesh& mesh, const PspgSettings& settings, double dt, const std::vector<Vec2>& x, int iteration,
-                  Eigen::VectorXd& u, PspgStepResult& result);
+  /// the split and starts from v_n, p_n). Under the error_estimate rule iteration 1 is solved provisionally, to the
+  /// Picard tolerance; `refine`: finish that solve (same system, no set-up) to the tight linear tolerance. On
+  /// failure fills result's status and message and returns false.
+  bool solveSplit(const Particles& particles, const FluidMesh& mesh, const PspgSettings& settings, double dt,
+                  const std::vector<Vec2>& x, int iteration, Eigen::VectorXd& u, PspgStepResult& result,
+                  bool refine = false);
+  /// Nodal v, p of the meshed nodes from the unknowns u; with change2 / norm2, adds |v_new - v|^2 and |v_new|^2.
+  void unpack(const Eigen::VectorXd& u, const FluidMesh& mesh, const PspgSettings& settings, std::vector<Vec2>& v,
+              std::vector<double>& p, double* change2, double* norm2) const;
   std::vector<Vec2> reactions(const Particles& particles, const FluidMesh& mesh, const PspgSettings& settings, double dt,
                               const std::vector<Vec2>& x, const std::vector<Vec2>& vTau,
                               const std::vector<Vec2>& v, const std::vector<double>& p) const;
