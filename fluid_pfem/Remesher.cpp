@@ -566,6 +566,16 @@ int extractMesh(const Particles& particles, Delaunay& dt, const RemeshSettings& 
       if (!(particles.isWall(a) && particles.isWall(b))) mesh.freeSurface[a] = mesh.freeSurface[b] = true;
     }
   }
+  // The triangles in increasing order of their lowest node (stable counting sort) instead of CGAL's face order: the
+  // solver's scatter into K's rows and its passes over the nodes' triangles then sweep memory in order.
+  {
+    std::vector<int> start(n + 1, 0);
+    for (const auto& t : mesh.triangles) ++start[std::min({t[0], t[1], t[2]}) + 1];
+    for (std::size_t a = 0; a < n; ++a) start[a + 1] += start[a];
+    std::vector<std::array<int, 3>> sorted(mesh.triangles.size());
+    for (const auto& t : mesh.triangles) sorted[start[std::min({t[0], t[1], t[2]})]++] = t;
+    mesh.triangles.swap(sorted);
+  }
   return filled;
 }
 
