@@ -16,7 +16,8 @@
 // accelerated by BiCGSTAB, until the coupled residual is small, so the step converges to the same fixed point as the
 // monolithic LU (the splitting error is iterated away, not left in the solution): same accuracy, without the
 // factorization of the (v, p) matrix. The Laplacian is analyzed and factorized once per step (the connectivity is
-// fixed within a step) on the configuration of the first Picard iterate; later iterations only solve with it.
+// fixed within a step) on the configuration of the first Picard iterate; later iterations only solve with it. Its
+// elimination order is carried from step to step by particle tag while it stays good (AMD otherwise).
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/Sparse>
@@ -78,9 +79,9 @@ class PressureSplit {
   using SparseMatrix = Eigen::SparseMatrix<double>;
 
   /// Once per step, before the first solve: the pattern of the coupled matrix K (compressed by rows; structurally
-  /// symmetric, as PspgSolver's node-block pattern is), which
-  /// unknowns are pressures, and the pressure Laplacian on the configuration x (nodePressure: pressure unknown of
-  /// each node, -1 where p is prescribed). Builds the block patterns, analyzes and factorizes P. Returns false if
+  /// symmetric, as PspgSolver's node-block pattern is), which unknowns are pressures, and the pressure Laplacian on
+  /// the configuration x (nodePressure: pressure unknown of each node, -1 where p is prescribed). Builds the block
+  /// patterns, orders (or carries the last order: keyNodes()), analyzes and factorizes P. Returns false if
   /// P cannot be factorized (a fluid region without a free surface: pressure defined up to a constant).
   /// `boundaryDiagonal` (per node, optional): added to P's diagonal at the node's pressure unknown (the weak surface
   /// pressure's boundary part of the Schur complement, docs/fluid.md "Mass"). With `predictorDiagonal` (A_d per
