@@ -275,6 +275,8 @@ HandshakeReply RemoteParticipant::handshake() {
   }
   p.nodes = out.mesh.nodeCount();
   p.limits = interfaceLimits(p.nodes);
+  const auto checkpoint = reply.fields.find("checkpoint");
+  out.checkpoint = checkpoint != reply.fields.end() && checkpoint->get<bool>();
   return out;
 }
 
@@ -299,6 +301,14 @@ void RemoteParticipant::post(const ControlRequest& request) {
       break;
     case ControlRequest::Kind::Output:
       p.send(p.command(MessageType::Output, {{"step", step}, {"t", request.t}}), MessageType::Ok,
+             p.options.replyTimeout);
+      break;
+    case ControlRequest::Kind::Checkpoint:
+      p.send(p.command(MessageType::Checkpoint, {{"step", step}, {"t", request.t}, {"path", request.path}}),
+             MessageType::Ok, p.options.replyTimeout);
+      break;
+    case ControlRequest::Kind::Restore:
+      p.send(p.command(MessageType::Restore, {{"step", step}, {"path", request.path}}), MessageType::Ok,
              p.options.replyTimeout);
       break;
   }
@@ -353,6 +363,16 @@ void RemoteParticipant::reject(std::int64_t step) {
 
 void RemoteParticipant::output(std::int64_t step, double t) {
   post({ControlRequest::Kind::Output, step, t});
+  while (outstanding() > 0) m_impl->awaitReply();
+}
+
+void RemoteParticipant::checkpoint(std::int64_t step, double t, const std::string& path) {
+  post({ControlRequest::Kind::Checkpoint, step, t, 0.0, path});
+  while (outstanding() > 0) m_impl->awaitReply();
+}
+
+void RemoteParticipant::restore(std::int64_t step, const std::string& path) {
+  post({ControlRequest::Kind::Restore, step, 0.0, 0.0, path});
   while (outstanding() > 0) m_impl->awaitReply();
 }
 

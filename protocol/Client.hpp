@@ -40,6 +40,7 @@ class HandshakeError : public ProtocolError {
 struct HandshakeReply {
   ParticipantInfo info;
   InterfaceMesh mesh;
+  bool checkpoint = false;  ///< WELCOME "checkpoint": the participant answers CHECKPOINT and RESTORE
 };
 
 /// Timing and authentication of RemoteParticipant (docs/protocol.md §7, "Authentication").
@@ -56,11 +57,15 @@ struct ClientOptions {
 
 /// The requests a participant answers with OK (docs/protocol.md §4), as RemoteParticipant::post sends them.
 struct ControlRequest {
-  enum class Kind { BeginStep, Accept, Reject, Output };
+  enum class Kind { BeginStep, Accept, Reject, Output, Checkpoint, Restore };
+  ControlRequest() = default;
+  ControlRequest(Kind k, std::int64_t s, double time = 0.0, double stepSize = 0.0, std::string file = {})
+      : kind(k), step(s), t(time), dt(stepSize), path(std::move(file)) {}
   Kind kind = Kind::BeginStep;
   std::int64_t step = 0;
-  double t = 0.0;   ///< BEGIN_STEP, OUTPUT
-  double dt = 0.0;  ///< BEGIN_STEP
+  double t = 0.0;    ///< BEGIN_STEP, OUTPUT, CHECKPOINT
+  double dt = 0.0;   ///< BEGIN_STEP
+  std::string path;  ///< CHECKPOINT, RESTORE: the participant's checkpoint file
 };
 
 /// One participant seen from the coupler (docs/protocol.md). post() and postSolve() send a request and return at
@@ -97,6 +102,10 @@ class RemoteParticipant {
   void reject(std::int64_t step);
   /// OUTPUT: write output files of the current accepted state at time t.
   void output(std::int64_t step, double t);
+  /// CHECKPOINT: the participant writes its accepted state after step `step` (time t) into the file `path`.
+  void checkpoint(std::int64_t step, double t, const std::string& path);
+  /// RESTORE: before the first BEGIN_STEP, the participant loads the state of step `step` from `path`.
+  void restore(std::int64_t step, const std::string& path);
   /// Send BEGIN_STEP, ACCEPT, REJECT or OUTPUT without waiting for the reply (the calls above are post + a wait).
   void post(const ControlRequest& request);
   /// Wait for the OK to the oldest outstanding request. Throws std::logic_error if none is outstanding or the

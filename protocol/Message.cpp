@@ -24,6 +24,7 @@ enum class Kind {
   Object,      ///< JSON object
   RoleName,    ///< "fluid" | "structure"
   StatusName,  ///< a SolveStatus name
+  Boolean,     ///< true | false
 };
 
 struct FieldSpec {
@@ -57,7 +58,8 @@ const std::vector<TypeSpec>& typeSpecs() {
         {"dimension", Kind::Integer, true},
         {"solver_name", Kind::Text, true},
         {"solver_version", Kind::Text, true},
-        {"auth", Kind::Text, false}},
+        {"auth", Kind::Text, false},
+        {"checkpoint", Kind::Boolean, false}},
        true},
       {MessageType::BeginStep,
        "BEGIN_STEP",
@@ -85,6 +87,11 @@ const std::vector<TypeSpec>& typeSpecs() {
        false},
       {MessageType::Ping, "PING", {}, false},
       {MessageType::Pong, "PONG", {{"reply_to", Kind::Count, true}}, false},
+      {MessageType::Checkpoint,
+       "CHECKPOINT",
+       {{"step", Kind::Count, true}, {"t", Kind::Finite, true}, {"path", Kind::Text, true}},
+       false},
+      {MessageType::Restore, "RESTORE", {{"step", Kind::Count, true}, {"path", Kind::Text, true}}, false},
   };
   return specs;
 }
@@ -125,6 +132,8 @@ const char* kindDescription(Kind kind) {
     case Kind::StatusName:
       return "a solve status (converged, not_converged, inverted_element, not_finite, "
              "linear_solve_failed)";
+    case Kind::Boolean:
+      return "true or false";
   }
   return "?";
 }
@@ -149,6 +158,8 @@ bool matches(const Json& v, Kind kind) {
       return v.is_string() && roleFromName(v.get<std::string>()).has_value();
     case Kind::StatusName:
       return v.is_string() && solveStatusFromName(v.get<std::string>()).has_value();
+    case Kind::Boolean:
+      return v.is_boolean();
   }
   return false;
 }

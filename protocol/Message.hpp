@@ -33,7 +33,9 @@ enum class MessageType {
   Bye,
   Error,
   Ping,
-  Pong
+  Pong,
+  Checkpoint,
+  Restore
 };
 
 /// Wire name of a type ("BEGIN_STEP").

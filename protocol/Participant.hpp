@@ -61,6 +61,18 @@ class Solver {
   virtual void writeOutput(double t) = 0;
   /// Final summary fields merged into the run's summary.json (metrics etc.).
   virtual Json finalSummary() { return Json::object(); }
+
+  /// Restart (docs/restart.md): true if this solver can write and read checkpoints; announced in WELCOME
+  /// ("checkpoint": true). The coupler asks for checkpoints only of participants that announce it.
+  virtual bool canCheckpoint() const { return false; }
+  /// CHECKPOINT: write the complete current (accepted) state after step `step` at time t into the file `path`,
+  /// everything a continuation needs to go on bit for bit (history files' lengths included). Throw on failure.
+  virtual void saveCheckpoint(std::int64_t step, double t, const std::string& path) {
+    (void)step, (void)t, (void)path;
+  }
+  /// RESTORE: before the first BEGIN_STEP, load the state saved by saveCheckpoint(step, ...) from `path`
+  /// (truncating the history files to their saved lengths). Throw InputError naming the file on failure.
+  virtual void restoreCheckpoint(std::int64_t step, const std::string& path) { (void)step, (void)path; }
 };
 
 struct ParticipantInfo {

@@ -142,6 +142,10 @@ std::optional<Message> ParticipantSession::handle(const Message& request) {
         return onAcceptOrReject(request);
       case MessageType::Output:
         return onOutput(request);
+      case MessageType::Checkpoint:
+        return onCheckpoint(request);
+      case MessageType::Restore:
+        return onRestore(request);
       default:
         return error(errc::kOutOfOrder, name + " is a reply: a participant only takes requests", request.seq);
     }
@@ -173,7 +177,8 @@ Message ParticipantSession::onHello(const Message& request) {
                           {{"role", toString(m_info.role)},
                            {"dimension", m_info.dimension},
                            {"solver_name", m_info.solverName},
-                           {"solver_version", m_info.solverVersion}});
+                           {"solver_version", m_info.solverVersion},
+                           {"checkpoint", m_solver.canCheckpoint()}});
   if (!m_secret.empty())
     welcome.fields["auth"] = welcomeAuth(m_secret, toString(m_info.role), stringField(request, "nonce"));
   try {
@@ -203,6 +208,7 @@ Message ParticipantSession::onBeginStep(const Message& request) {
                      " is already accepted (steps must increase)",
                  request.seq);
   m_solver.beginStep(step, numberField(request, "t"), numberField(request, "dt"));
+  m_begun = true;
   m_state = State::InStep;
   m_step = step;
   m_lastIteration = -1;
@@ -280,6 +286,34 @@ Message ParticipantSession::onOutput(const Message& request) {
                  request.seq);
   m_solver.writeOutput(numberField(request, "t"));
   return reply(MessageType::Ok, request, {{"step", integerField(request, "step")}});
+}
+
+Message ParticipantSession::onCheckpoint(const Message& request) {
+  const auto step = integerField(request, "step");
+  if (!m_solver.canCheckpoint())
+    return error(errc::kOutOfOrder, "CHECKPOINT: " + m_info.solverName + " does not checkpoint (its WELCOME said so)",
+                 request.seq);
+  if (m_state != State::Idle || step != m_lastAccepted)
+    return error(errc::kOutOfOrder,
+                 "CHECKPOINT of step " + std::to_string(step) + ": " +
+                     (m_state != State::Idle ? "step " + std::to_string(m_step) + " is open"
+                                             : "the last accepted step is " + std::to_string(m_lastAccepted)),
+                 request.seq);
+  m_solver.saveCheckpoint(step, numberField(request, "t"), stringField(request, "path"));
+  return reply(MessageType::Ok, request, {{"step", step}});
+}
+
+Message ParticipantSession::onRestore(const Message& request) {
+  const auto step = integerField(request, "step");
+  if (!m_solver.canCheckpoint())
+    return error(errc::kOutOfOrder, "RESTORE: " + m_info.solverName + " does not checkpoint (its WELCOME said so)",
+                 request.seq);
+  if (m_state != State::Idle || m_begun)
+    return error(errc::kOutOfOrder, "RESTORE after the first BEGIN_STEP (only a fresh participant restores)",
+                 request.seq);
+  m_solver.restoreCheckpoint(step, stringField(request, "path"));
+  m_lastAccepted = step;
+  return reply(MessageType::Ok, request, {{"step", step}});
 }
 
 Message ParticipantSession::onShutdown(const Message& request) {

@@ -45,6 +45,8 @@ class ParticipantSession {
   Message onSolve(const Message& request);
   Message onAcceptOrReject(const Message& request);
   Message onOutput(const Message& request);
+  Message onCheckpoint(const Message& request);
+  Message onRestore(const Message& request);
   Message onShutdown(const Message& request);
   void finish(ExitCode code);
 
@@ -58,6 +60,7 @@ class ParticipantSession {
   std::size_t m_nodes = 0;
   std::int64_t m_step = -1;  ///< step begun (InStep)
   std::int64_t m_lastAccepted = -1;
+  bool m_begun = false;  ///< a BEGIN_STEP was served (RESTORE only before it)
   std::int64_t m_lastIteration = -1;
   bool m_lastSolveConverged = false;
   /// Wall time inside the Solver per request kind (s), reported as "session_timings" in the BYE summary: the
