@@ -257,6 +257,16 @@ void markCheckpointComplete(const std::string& folder, const Json& info, int kee
     std::filesystem::remove_all(all[i].second, error);
 }
 
+std::string resolveRestart(const std::string& path) {
+  std::error_code error;
+  if (std::filesystem::exists(path + "/COMPLETE", error)) return path;
+  const std::string latest = latestCheckpoint(path);
+  if (latest.empty())
+    throw InputError("--restart", "no complete checkpoint in " + path +
+                                      " (expected a folder step-NNNNNNNNN with a COMPLETE marker, or a folder of them)");
+  return latest;
+}
+
 void makeFolders(const std::string& folder) {
   std::error_code error;
   std::filesystem::create_directories(folder, error);

@@ -76,6 +76,13 @@ class Archive {
   std::map<std::string, Record> m_records;
 };
 
+/// Restart options of the process that drives a run (the standalone solver, or the coupler; docs/restart.md).
+struct RestartOptions {
+  int checkpointEvery = 0;    ///< --checkpoint-every N: a checkpoint after every N accepted steps (0: none)
+  std::string checkpointDir;  ///< --checkpoint-dir DIR: where (default OUT/checkpoints)
+  std::string restart;        ///< --restart PATH: a checkpoint folder, or a folder of them (the newest complete)
+};
+
 /// The folder of checkpoint `step` under `root`: root/step-000123 (docs/restart.md "Layout").
 std::string checkpointFolder(const std::string& root, long long step);
 /// The newest complete checkpoint under `root` (one whose COMPLETE marker exists), "" when there is none.
@@ -83,6 +90,9 @@ std::string latestCheckpoint(const std::string& root);
 /// Write folder/COMPLETE (atomically) with `info` ({"step", "time", "processes", "version"}): the checkpoint is
 /// complete. Then keep only the newest `keep` complete checkpoints under the folder's parent.
 void markCheckpointComplete(const std::string& folder, const Json& info, int keep = 2);
+/// The checkpoint `--restart PATH` names: PATH itself when it is a complete checkpoint, else the newest complete
+/// one under PATH. Throws InputError("--restart", ...) when there is none.
+std::string resolveRestart(const std::string& path);
 /// Create `folder` (and its parents); throws InputError naming it when it cannot.
 void makeFolders(const std::string& folder);
 

@@ -77,6 +77,19 @@ void CommandLine::addProcessOptions(ProcessOptions& options, const std::string& 
   m_app.add_flag("--force", options.force, "Run beyond the pre-run limits (docs/scene.md \"Limits\"), logging each one");
 }
 
+void CommandLine::addRestartOptions(RestartOptions& options) {
+  m_app.add_option("--checkpoint-every", options.checkpointEvery,
+                   "Write a checkpoint after every N accepted steps (docs/restart.md); 0: none")
+      ->type_name("N")
+      ->check(CLI::NonNegativeNumber);
+  m_app.add_option("--checkpoint-dir", options.checkpointDir, "Folder of the checkpoints (default OUT/checkpoints)")
+      ->type_name("DIR");
+  m_app.add_option("--restart", options.restart,
+                   "Continue from a checkpoint: its folder (step-NNNNNNNNN), or a folder of checkpoints (the newest "
+                   "complete one); the outputs in --out are continued from it")
+      ->type_name("PATH");
+}
+
 void CommandLine::requireProcessOptions(const ProcessOptions& options) const {
   const std::string help = " (" + m_program + " --help lists the options)";
   PFSI_CHECK(!options.scene.empty(), "--scene", "is required" + help);

@@ -15,6 +15,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/Checkpoint.hpp"
+
 namespace pfsi {
 
 /// The options every pfsi process has (docs/scene.md "Process conventions"); a participant adds --serve.
@@ -41,6 +43,8 @@ class CommandLine {
 
   /// Declare --scene, --out, --secret-file, --check (whose JSON line `checkReply` describes) and --force.
   void addProcessOptions(ProcessOptions& options, const std::string& checkReply);
+  /// Declare --checkpoint-every, --checkpoint-dir and --restart.
+  void addRestartOptions(RestartOptions& options);
   /// After parse(): --scene is required, and --out unless --check.
   void requireProcessOptions(const ProcessOptions& options) const;
 

@@ -7,6 +7,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "common/Checkpoint.hpp"
 #include "common/Error.hpp"
 #include "common/Version.hpp"
 
@@ -139,6 +140,27 @@ std::string PvdSeries::write(double time, const VtuGrid& grid) {
     m_entries.emplace_back(time, file.str());
   writeIndex();
   return path;
+}
+
+void PvdSeries::archive(Archive& a, const std::string& name) {
+  std::vector<double> times;
+  std::string files;
+  for (const auto& [t, f] : m_entries) {
+    times.push_back(t);
+    files += f + "\n";
+  }
+  a.io(name + ".times", times);
+  a.io(name + ".files", files);
+  if (a.saving()) return;
+  m_entries.clear();
+  std::size_t start = 0;
+  for (double t : times) {
+    const std::size_t end = files.find('\n', start);
+    if (end == std::string::npos) throw InputError(a.path(), "record " + name + ".files lists fewer files than times");
+    m_entries.emplace_back(t, files.substr(start, end - start));
+    start = end + 1;
+  }
+  writeIndex();
 }
 
 void PvdSeries::writeIndex() const {

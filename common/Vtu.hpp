@@ -9,6 +9,8 @@
 
 namespace pfsi {
 
+class Archive;
+
 /// VTK cell type ids used by pfsi.
 enum class VtkCell : std::uint8_t { Vertex = 1, Line = 3, Triangle = 5, Quad = 9 };
 
@@ -48,6 +50,8 @@ class PvdSeries {
   /// replaces it (same file), so the index lists strictly increasing times.
   std::string write(double time, const VtuGrid& grid);
   std::size_t frames() const { return m_entries.size(); }
+  /// Restart (docs/restart.md): save or load the frames listed so far (loading rewrites the index with them).
+  void archive(Archive& a, const std::string& name);
 
  private:
   void writeIndex() const;

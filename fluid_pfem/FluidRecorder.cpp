@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/Checkpoint.hpp"
+
 namespace pfsi::fluid {
 
 namespace {
@@ -69,7 +71,8 @@ VtuGrid fluidGrid(const Particles& particles, const FluidMesh& mesh) {
 }
 
 FluidRecorder::FluidRecorder(const std::string& directory, const FluidSimulation& sim)
-    : m_history(directory + "/history_fluid.csv", historyColumns(sim.scene())), m_frames(directory, "fluid") {
+    : m_frames(directory, "fluid") {
+  m_history.open(directory + "/history_fluid.csv", historyColumns(sim.scene()), CsvWriter::Start::Later);
   m_initial = fluidTotals(sim.state().particles, sim.state().mesh, sim.bodies());
   m_last = m_initial;
   m_normal = impactDirection(sim.scene(), m_initial);
@@ -182,6 +185,7 @@ void FluidRecorder::accumulateTimings(const StepReport& report) {
 void FluidRecorder::writeFrame(const FluidSimulation& sim) { writeFrame(sim, sim.state().time); }
 
 void FluidRecorder::writeFrame(const FluidSimulation& sim, double time) {
+  m_history.start();
   m_frames.write(time, fluidGrid(sim.state().particles, sim.state().mesh));
 }
 
@@ -267,6 +271,59 @@ Json FluidRecorder::timings() const {
           {"lu_analysis_s", m_solverSeconds.analysis},
           {"lu_factorization_s", m_solverSeconds.factorization},
           {"lu_solve_s", m_solverSeconds.solve}};
+}
+
+}  // namespace pfsi::fluid
+
+namespace pfsi::fluid {
+
+void FluidRecorder::archive(Archive& a) {
+  std::uint64_t historyBytes = a.saving() ? m_history.bytes() : 0;
+  a.io("recorder.history_bytes", historyBytes);
+  m_frames.archive(a, "recorder.frames");
+  a.io("recorder.normal", m_normal);
+  a.io("recorder.initial", m_initial);
+  a.io("recorder.last", m_last);
+  a.io("recorder.area_drift_max", m_areaDriftMax);
+  a.io("recorder.area_change_remesh", m_areaChangeRemesh);
+  a.io("recorder.area_change_solver", m_areaChangeSolver);
+  a.io("recorder.area_correction", m_areaCorrection);
+  a.io("recorder.area_dropped", m_areaDropped);
+  a.io("recorder.correction_momentum", m_correctionMomentum);
+  a.io("recorder.density", m_density);
+  a.io("recorder.impulse", m_impulse);
+  a.io("recorder.force_peak", m_forcePeak);
+  a.io("recorder.steady_probe", m_steadyProbe);
+  a.io("recorder.steady_time", m_steadyTime);
+  a.io("recorder.steady_force", m_steadyForce);
+  a.io("recorder.steady_pressure", m_steadyPressure);
+  a.io("recorder.steps", m_steps);
+  a.io("recorder.rejected", m_rejected);
+  a.io("recorder.iterations_sum", m_iterationsSum);
+  a.io("recorder.iterations_max", m_iterationsMax);
+  a.io("recorder.linear_iterations_sum", m_linearIterationsSum);
+  a.io("recorder.orderings", m_orderings);
+  a.io("recorder.viscous_elements", m_viscousElements);
+  a.io("recorder.gravity_elements", m_gravityElements);
+  a.io("recorder.remesh_seconds", m_remeshSeconds);
+  a.io("recorder.solver_seconds", m_solverSeconds);
+  a.io("recorder.gravity", m_gravity);
+  a.io("recorder.viscous", m_viscous);
+  a.io("recorder.wall_work", m_wallWork);
+  a.io("recorder.interface_work", m_interfaceWork);
+  a.io("recorder.potential_min", m_potentialMin);
+  a.io("recorder.potential_max", m_potentialMax);
+  a.io("recorder.balance_rise_max", m_balanceRiseMax);
+  a.io("recorder.balance_change", m_balanceChange);
+  a.io("recorder.wall_impulse", m_wallImpulse);
+  a.io("recorder.gravity_impulse", m_gravityImpulse);
+  a.io("recorder.momentum_max", m_momentumMax);
+  a.io("recorder.kinetic_max", m_kineticMax);
+  a.io("recorder.mass_drift_max", m_massDriftMax);
+  a.io("recorder.area_remesh_abs", m_areaRemeshAbs);
+  a.io("recorder.wall_crossings", m_wallCrossings);
+  a.io("recorder.wrong_side_max", m_wrongSideMax);
+  if (a.loading()) m_history.resume(historyBytes);
 }
 
 }  // namespace pfsi::fluid

@@ -20,7 +20,8 @@ VtuGrid fluidGrid(const Particles& particles, const FluidMesh& mesh);
 
 class FluidRecorder {
  public:
-  /// Open the history and the ParaView series in `directory`; take the initial totals from `sim`.
+  /// Name the history and the ParaView series in `directory` (history_fluid.csv is created by the first frame or
+  /// row, or resumed by archive()); take the initial totals from `sim`.
   FluidRecorder(const std::string& directory, const FluidSimulation& sim);
 
   /// Append the history row of an accepted step and update the metrics.
@@ -40,6 +41,10 @@ class FluidRecorder {
 
   int steps() const { return m_steps; }
   Vec2 targetNormal() const { return m_normal; }
+
+  /// Restart (docs/restart.md): save or load every accumulator, the history file's length and the frames listed;
+  /// loading resumes history_fluid.csv after the saved length. Timings restart from the saved sums.
+  void archive(Archive& a);
 
  private:
   void accumulateTimings(const StepReport& report);

@@ -4,6 +4,7 @@
 #include <limits>
 #include <string>
 
+#include "common/Checkpoint.hpp"
 #include "common/Error.hpp"
 #include "fluid_pfem/FluidMeasures.hpp"
 
@@ -41,6 +42,50 @@ FluidSimulation::FluidSimulation(FluidScene scene) : m_scene(std::move(scene)) {
     m_closedSide.push_back(side);
     m_openWall.push_back(side == 0);
   }
+}
+
+namespace {
+
+std::size_t wallParticles(const Particles& p) {
+  std::size_t walls = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) walls += p.isWall(i) ? 1 : 0;
+  return walls;
+}
+
+}  // namespace
+
+void FluidSimulation::archive(Archive& a) {
+  Particles& p = m_state.particles;
+  const std::size_t sceneWalls = wallParticles(p);
+  a.io("fluid.x", p.x);
+  a.io("fluid.v", p.v);
+  a.io("fluid.v_step", p.vStep);
+  a.io("fluid.p", p.p);
+  a.io("fluid.kind", p.kind);
+  a.io("fluid.wall_id", p.wallId);
+  a.io("fluid.body_id", p.bodyId);
+  a.io("fluid.h", p.h);
+  a.io("fluid.tag", p.tag);
+  FluidMesh& mesh = m_state.mesh;
+  a.io("fluid.mesh.triangles", mesh.triangles);
+  a.io("fluid.mesh.boundary_edges", mesh.boundaryEdges);
+  a.io("fluid.mesh.free_surface", mesh.freeSurface);
+  a.io("fluid.mesh.in_mesh", mesh.inMesh);
+  a.io("fluid.time", m_state.time);
+  a.io("fluid.wall_reactions", m_state.wallReactions);
+  a.io("fluid.area_owed", m_state.areaOwed);
+  m_solver.archive(a);
+  if (a.saving()) return;
+  const std::size_t n = p.x.size();
+  const bool consistent = p.v.size() == n && p.vStep.size() == n && p.p.size() == n && p.kind.size() == n &&
+                          p.wallId.size() == n && p.bodyId.size() == n && p.h.size() == n && p.tag.size() == n &&
+                          m_state.wallReactions.size() == n;
+  PFSI_CHECK(consistent, a.path(), "the particle arrays of the checkpoint differ in length");
+  // Wall particles are never added or removed and come first, so the interface and the probes keep their indices:
+  // a checkpoint of another scene has other wall particles.
+  PFSI_CHECK(wallParticles(p) == sceneWalls, a.path(),
+             "the checkpoint has " + std::to_string(wallParticles(p)) + " wall particles, this scene " +
+                 std::to_string(sceneWalls) + ": it was written for another scene");
 }
 
 StepReport FluidSimulation::attemptStep(double dt) {

@@ -49,6 +49,9 @@ class FluidSimulation {
   };
   const State& state() const { return m_state; }
   void restore(const State& state) { m_state = state; }
+  /// Restart (docs/restart.md): save or load the state and what the solver carries between steps; the rest
+  /// (bodies, probes, interface, walls) follows from the scene as the constructor built it.
+  void archive(Archive& a);
 
   /// Remesh, then one implicit step of dt. On success the state is at t + dt; on failure it is unchanged.
   StepReport attemptStep(double dt);

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "common/Checkpoint.hpp"
 #include "fluid_pfem/PspgElement.hpp"
 
 namespace pfsi::fluid {
@@ -319,6 +320,17 @@ void PressureSplit::buildSchurLaplacian(const RowMatrixView& K, const std::vecto
   std::copy(outer.begin(), outer.end(), m_laplacian.outerIndexPtr());
   std::copy(inner.begin(), inner.end(), m_laplacian.innerIndexPtr());
   std::copy(values.begin(), values.end(), m_laplacian.valuePtr());
+}
+
+void PressureSplit::archive(Archive& a) {
+  a.io("split.rank_by_key", m_rankByKey);
+  a.io("split.fresh_fill", m_freshFill);
+  a.io("split.fresh_flops", m_freshFlops);
+  a.io("split.fill", m_fill);
+  a.io("split.flops", m_flops);
+  a.io("split.orderings", m_orderings);
+  a.io("split.analyses", m_analyses);
+  if (a.loading()) m_analyzed = false;
 }
 
 int PressureSplit::carriedRank(std::int64_t key) const {

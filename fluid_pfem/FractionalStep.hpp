@@ -29,6 +29,10 @@
 
 #include "fluid_pfem/Particles.hpp"
 
+namespace pfsi {
+class Archive;
+}
+
 namespace pfsi::fluid {
 
 /// std::chrono clock of the calling thread's CPU time (the solver timers: robust to a loaded machine).
@@ -120,6 +124,9 @@ class PressureSplit {
 
   /// Symbolic analyses of P so far (one per step whose pattern differs from the previous step's).
   int analyses() const { return m_analyses; }
+  /// Restart (docs/restart.md): the elimination order carried by node and the fill of its last analysis, which
+  /// decide the next steps' orderings; loading forces the next step's symbolic analysis.
+  void archive(Archive& a);
   /// AMD orderings so far (the first setup, then when the carried order's fill grew or many pressures are new).
   int orderings() const { return m_orderings; }
   /// nnz(L) / nnz(triu P) of the last analysis, and with the last AMD ordering.

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "common/Checkpoint.hpp"
 #include "fluid_pfem/FluidMeasures.hpp"
 #include "fluid_pfem/PspgElement.hpp"
 #include "fluid_pfem/Remesher.hpp"
@@ -129,6 +130,11 @@ std::vector<Vec2> wallNormals(const Particles& particles, const FluidMesh& mesh)
   for (auto& n : normals)
     if (n.norm() > 0) n.normalize();
   return normals;
+}
+
+void PspgSolver::archive(Archive& a) {
+  a.io("solver.reference_area", m_referenceArea);
+  m_split.archive(a);
 }
 
 PspgSolver::PspgSolver() {

@@ -118,6 +118,9 @@ class PspgSolver {
  public:
   /// UMFPACK with its symmetric strategy (AMD ordering of A + A^T): the (v, p) pattern is structurally symmetric.
   PspgSolver();
+  /// Restart (docs/restart.md): what the solver carries from step to step (the split's elimination order, the
+  /// volume correction's reference area); everything else is rebuilt every step.
+  void archive(Archive& a);
 
   /// Advance `particles` (state at t_n; wall particles: v at t_n, vStep prescribed over the step) by dt on the
   /// connectivity `mesh`. On success particles hold t_{n+1} (wall particles v = vStep); on failure they are left

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "common/Checkpoint.hpp"
 #include "common/Error.hpp"
 #include "common/Log.hpp"
 #include "common/Version.hpp"
@@ -36,27 +37,59 @@ Json dtCut(double time, double before, double after, const std::string& code, co
           {"code", code}, {"reason", reason.empty() ? code : reason}};
 }
 
-}  // namespace
-
-int runStandalone(const FluidScene& scene, const std::string& directory) {
-  const auto wallStart = Clock::now();
-  FluidSimulation sim(scene);
-  FluidRecorder recorder(directory, sim);
-  recorder.writeFrame(sim);
-  const TimeSettings& time = scene.time;
-  const double endTolerance = 1e-9 * time.end;
-  double dtLimit = time.dtMax;
-  // Output k is due at outputTime(k, interval) = k * interval (never a sum of intervals: no round-off).
-  const double outputInterval = time.outputInterval > 0 ? time.outputInterval : time.end;
-  long long nextOutput = 1;
-  auto lastProgress = Clock::now() - std::chrono::seconds(1);
-  std::string status = "ok", message;
-  ExitCode exitCode = ExitCode::Ok;
+/// What the time loop carries from step to step (a checkpoint saves it with the simulation and the recorder).
+struct LoopState {
+  double dtLimit = 0;
+  long long nextOutput = 1;  ///< output k is due at outputTime(k, interval) = k * interval (no summed round-off)
   // Every dt cut with its reason: a rejected attempt (retried with dt/2), or the CFL limit taking dt more than 1 %
   // below the last accepted dt (the following CFL-limited decreases merged into that entry, with its step count).
   Json dtCuts = Json::array();
   double lastAcceptedDt = 0;
   bool lastWasCflCut = false;
+  double wallSecondsBefore = 0;  ///< wall time of the runs this one continues, s
+
+  void archive(Archive& a) {
+    a.io("loop.dt_limit", dtLimit);
+    a.io("loop.next_output", nextOutput);
+    a.io("loop.dt_cuts", dtCuts);
+    a.io("loop.last_accepted_dt", lastAcceptedDt);
+    a.io("loop.last_was_cfl_cut", lastWasCflCut);
+    a.io("loop.wall_seconds", wallSecondsBefore);
+  }
+};
+
+}  // namespace
+
+int runStandalone(const FluidScene& scene, const std::string& directory, const RestartOptions& restart) {
+  const auto wallStart = Clock::now();
+  FluidSimulation sim(scene);
+  FluidRecorder recorder(directory, sim);
+  const TimeSettings& time = scene.time;
+  LoopState loop;
+  loop.dtLimit = time.dtMax;
+  if (restart.restart.empty()) {
+    recorder.writeFrame(sim);
+  } else {
+    const std::string folder = resolveRestart(restart.restart);
+    Archive a = Archive::read(folder + "/fluid.ckp");
+    sim.archive(a);
+    recorder.archive(a);
+    loop.archive(a);
+    logInfo("restarted from " + folder + " at t = " + std::to_string(sim.state().time) + " (step " +
+            std::to_string(recorder.steps()) + ")");
+  }
+  const std::string checkpointRoot =
+      restart.checkpointDir.empty() ? directory + "/checkpoints" : restart.checkpointDir;
+  double& dtLimit = loop.dtLimit;
+  long long& nextOutput = loop.nextOutput;
+  Json& dtCuts = loop.dtCuts;
+  double& lastAcceptedDt = loop.lastAcceptedDt;
+  bool& lastWasCflCut = loop.lastWasCflCut;
+  const double endTolerance = 1e-9 * time.end;
+  const double outputInterval = time.outputInterval > 0 ? time.outputInterval : time.end;
+  auto lastProgress = Clock::now() - std::chrono::seconds(1);
+  std::string status = "ok", message;
+  ExitCode exitCode = ExitCode::Ok;
   logInfo("scene " + scene.name + ": " + std::to_string(sim.state().particles.size()) + " particles, " +
           std::to_string(sim.state().mesh.triangles.size()) + " triangles");
 
@@ -108,6 +141,21 @@ int runStandalone(const FluidScene& scene, const std::string& directory) {
       if (std::abs(time.end - t) <= endTolerance) label = time.end;
       recorder.writeFrame(sim, label);
     }
+    if (restart.checkpointEvery > 0 && recorder.steps() % restart.checkpointEvery == 0 &&
+        t < time.end - endTolerance) {
+      const std::string folder = checkpointFolder(checkpointRoot, recorder.steps());
+      makeFolders(folder);
+      Archive a;
+      sim.archive(a);
+      recorder.archive(a);
+      const double wallSeconds = loop.wallSecondsBefore;
+      loop.wallSecondsBefore += secondsSince(wallStart);
+      loop.archive(a);
+      loop.wallSecondsBefore = wallSeconds;
+      a.write(folder + "/fluid.ckp");
+      markCheckpointComplete(folder, {{"step", recorder.steps()}, {"time", t}, {"processes", {"fluid_pfem"}},
+                                      {"files", {"fluid.ckp"}}, {"version", versionJson()}});
+    }
     if (secondsSince(lastProgress) >= 0.5 || t >= time.end - endTolerance) {
       lastProgress = Clock::now();
       logProgress({{"t", t}, {"t_end", time.end}, {"step", recorder.steps()}, {"dt", dt},
@@ -121,11 +169,12 @@ int runStandalone(const FluidScene& scene, const std::string& directory) {
                   {"exit_code", static_cast<int>(exitCode)},
                   {"steps", recorder.steps()},
                   {"simulated_time_s", sim.state().time},
-                  {"wall_time_s", secondsSince(wallStart)},
+                  {"wall_time_s", loop.wallSecondsBefore + secondsSince(wallStart)},
                   {"metrics", recorder.metrics()},
                   {"timings", recorder.timings()},
                   {"dt_cuts", dtCuts}};
   if (!message.empty()) summary["message"] = message;
+  if (!restart.restart.empty()) summary["restarted_from"] = resolveRestart(restart.restart);
   summary["version"] = versionJson();
   writeJsonFile(directory + "/summary_fluid.json", summary);
   logInfo("done: " + std::to_string(recorder.steps()) + " steps in " + std::to_string(secondsSince(wallStart)) + " s");

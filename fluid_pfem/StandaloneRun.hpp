@@ -5,11 +5,14 @@
 
 #include <string>
 
+#include "common/Checkpoint.hpp"
 #include "fluid_pfem/FluidScene.hpp"
 
 namespace pfsi::fluid {
 
 /// Run the scene to time.end writing outputs into `directory`; returns the exit code (0 ok, 3 numerical failure).
-int runStandalone(const FluidScene& scene, const std::string& directory);
+/// With restart.checkpointEvery N, a checkpoint (docs/restart.md) after every N accepted steps; with
+/// restart.restart, continue from that checkpoint (the outputs in `directory` resumed from it).
+int runStandalone(const FluidScene& scene, const std::string& directory, const RestartOptions& restart = {});
 
 }  // namespace pfsi::fluid

@@ -25,6 +25,7 @@ namespace {
 
 struct Arguments : pfsi::ProcessOptions {
   std::string serve;  ///< --serve ENDPOINT: the coupled participant's endpoint
+  pfsi::RestartOptions restart;  ///< standalone runs (coupled: the coupler asks for checkpoints)
 };
 
 Arguments parseArguments(int argc, char** argv) {
@@ -36,7 +37,10 @@ Arguments parseArguments(int argc, char** argv) {
                  "Run as the coupled fluid participant: bind ENDPOINT (tcp://HOST:PORT or ipc:///PATH) and wait for "
                  "the coupler; without it, a standalone run against rigid walls")
       ->type_name("ENDPOINT");
+  line.addRestartOptions(args.restart);
   line.parse(argc, argv);
+  PFSI_CHECK(args.serve.empty() || (args.restart.checkpointEvery == 0 && args.restart.restart.empty()),
+             "--checkpoint-every", "is for standalone runs: a coupled participant checkpoints when the coupler asks");
   line.requireProcessOptions(args);
   return args;
 }
@@ -64,7 +68,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     std::filesystem::create_directories(args.out);
-    if (args.serve.empty()) return fluid::runStandalone(scene, args.out);
+    if (args.serve.empty()) return fluid::runStandalone(scene, args.out, args.restart);
 
     const auto start = std::chrono::steady_clock::now();
     fluid::FluidParticipant participant(scene, args.out);
