@@ -1,6 +1,8 @@
 #include "fluid_pfem/FluidParticipant.hpp"
 
+#include "common/Checkpoint.hpp"
 #include "common/Error.hpp"
+#include "common/Log.hpp"
 
 namespace pfsi::fluid {
 
@@ -82,6 +84,29 @@ void FluidParticipant::rejectStep() {
 }
 
 void FluidParticipant::writeOutput(double t) { m_recorder.writeFrame(m_sim, t); }
+
+void FluidParticipant::saveCheckpoint(std::int64_t step, double, const std::string& path) {
+  // IDLE after ACCEPT: the simulation's state is the accepted one (m_checkpoint).
+  Archive a;
+  m_sim.archive(a);
+  m_recorder.archive(a);
+  std::int64_t saved = step;
+  a.io("participant.step", saved);
+  a.write(path);
+}
+
+void FluidParticipant::restoreCheckpoint(std::int64_t step, const std::string& path) {
+  Archive a = Archive::read(path);
+  std::int64_t saved = -1;
+  a.io("participant.step", saved);
+  PFSI_CHECK(saved == step, path,
+             "holds step " + std::to_string(saved) + ", the coupler restores step " + std::to_string(step));
+  m_sim.archive(a);
+  m_recorder.archive(a);
+  m_checkpoint = m_sim.state();
+  m_lastSolve.reset();
+  logInfo("restored step " + std::to_string(step) + " from " + path);
+}
 
 Json FluidParticipant::finalSummary() { return {{"metrics", m_recorder.metrics()}}; }
 

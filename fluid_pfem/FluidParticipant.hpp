@@ -26,6 +26,9 @@ class FluidParticipant : public protocol::Solver {
   void rejectStep() override;
   void writeOutput(double t) override;
   Json finalSummary() override;
+  bool canCheckpoint() const override { return true; }
+  void saveCheckpoint(std::int64_t step, double t, const std::string& path) override;
+  void restoreCheckpoint(std::int64_t step, const std::string& path) override;
 
   /// summary_fluid.json of the coupled run (written by main after serve returns).
   Json summary(int exitCode, double wallSeconds) const;

@@ -1,5 +1,6 @@
 #include "solid_fem/CoupledSolver.hpp"
 
+#include "common/Checkpoint.hpp"
 #include "common/Error.hpp"
 #include "common/Log.hpp"
 
@@ -88,6 +89,25 @@ void CoupledSolver::rejectStep() {
 }
 
 void CoupledSolver::writeOutput(double t) { m_sim.writeFrame(t); }
+
+void CoupledSolver::saveCheckpoint(std::int64_t step, double, const std::string& path) {
+  Archive a;
+  m_sim.archive(a);
+  std::int64_t saved = step;
+  a.io("participant.step", saved);
+  a.write(path);
+}
+
+void CoupledSolver::restoreCheckpoint(std::int64_t step, const std::string& path) {
+  Archive a = Archive::read(path);
+  std::int64_t saved = -1;
+  a.io("participant.step", saved);
+  PFSI_CHECK(saved == step, path,
+             "holds step " + std::to_string(saved) + ", the coupler restores step " + std::to_string(step));
+  m_sim.archive(a);
+  m_haveSolution = false;
+  logInfo("restored step " + std::to_string(step) + " from " + path);
+}
 
 Json CoupledSolver::finalSummary() { return Json{{"metrics", m_sim.metrics()}}; }
 

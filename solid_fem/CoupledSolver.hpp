@@ -21,6 +21,9 @@ class CoupledSolver : public protocol::Solver {
   void rejectStep() override;
   void writeOutput(double t) override;
   Json finalSummary() override;
+  bool canCheckpoint() const override { return true; }
+  void saveCheckpoint(std::int64_t step, double t, const std::string& path) override;
+  void restoreCheckpoint(std::int64_t step, const std::string& path) override;
 
  private:
   SolidSimulation& m_sim;

@@ -1,5 +1,8 @@
 #include "solid_fem/FeSystem.hpp"
 
+#include "common/Checkpoint.hpp"
+#include "common/Error.hpp"
+
 #include <algorithm>
 
 namespace pfsi::solid {
@@ -130,6 +133,22 @@ SolveStatus FeSystem::evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& intern
     m_trialFields.equivalentPlasticStrain[c] = eps / nq;
   }
   return SolveStatus::Converged;
+}
+
+void FeSystem::archive(Archive& a) {
+  const std::size_t cells = m_committed.size();
+  a.io("solid.material_states", m_committed);
+  a.io("solid.cell_stress", m_committedFields.cauchyStress);
+  a.io("solid.cell_plastic_strain", m_committedFields.equivalentPlasticStrain);
+  a.io("solid.plastic_dissipation", m_committedDissipation);
+  if (a.saving()) return;
+  PFSI_CHECK(m_committed.size() == cells && m_committedFields.cauchyStress.size() == cells &&
+                 m_committedFields.equivalentPlasticStrain.size() == cells,
+             a.path(), "the checkpoint has the states of another mesh (" + std::to_string(m_committed.size()) +
+                           " cells, this mesh " + std::to_string(cells) + ")");
+  m_trial = m_committed;
+  m_trialFields = m_committedFields;
+  m_trialDissipationIncrement = 0.0;
 }
 
 void FeSystem::commit() {

@@ -10,6 +10,10 @@
 #include "solid_fem/Element.hpp"
 #include "solid_fem/Mesh.hpp"
 
+namespace pfsi {
+class Archive;
+}
+
 namespace pfsi::solid {
 
 struct FeSettings {
@@ -32,6 +36,9 @@ class FeSystem : public DiscreteSystem {
   SolveStatus evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& internalForce,
                        Eigen::SparseMatrix<double>* tangent) override;
   void commit() override;
+  /// Restart (docs/restart.md): save or load the committed material states and fields (loading makes them the
+  /// trial ones too, as after a commit).
+  void archive(Archive& a);
   double storedEnergy() const override { return m_trialStored; }
   double plasticDissipation() const override { return m_committedDissipation + m_trialDissipationIncrement; }
 

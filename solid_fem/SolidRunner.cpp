@@ -3,17 +3,32 @@
 #include <chrono>
 #include <cmath>
 
+#include "common/Checkpoint.hpp"
 #include "common/Error.hpp"
 #include "common/Log.hpp"
+#include "common/Version.hpp"
 
 namespace pfsi::solid {
 
-RunResult runStandalone(SolidSimulation& sim) {
+RunResult runStandalone(SolidSimulation& sim, const RestartOptions& restart, const std::string& outDir) {
   const auto start = std::chrono::steady_clock::now();
-  auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  double wallBefore = 0.0;  // wall time of the runs this one continues, s
+  auto wall = [&] {
+    return wallBefore + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
   const TimeSettings& time = sim.setup().time;
   RunResult result;
-  const SolveStatus init = sim.initialize();
+  double dt = time.dt;
+  const SolveStatus init = sim.initialize(!restart.restart.empty());
+  if (init == SolveStatus::Converged && !restart.restart.empty()) {
+    const std::string folder = resolveRestart(restart.restart);
+    Archive a = Archive::read(folder + "/solid.ckp");
+    sim.archive(a);
+    a.io("loop.dt", dt);
+    a.io("loop.wall_seconds", wallBefore);
+    logInfo("restarted from " + folder + " at t = " + std::to_string(sim.integrator().state().t));
+  }
+  const std::string checkpointRoot = restart.checkpointDir.empty() ? outDir + "/checkpoints" : restart.checkpointDir;
   if (init != SolveStatus::Converged) {
     result = {static_cast<int>(ExitCode::NumericalFailure), "numerical_failure",
               std::string("initial state: ") + toString(init)};
@@ -21,7 +36,6 @@ RunResult runStandalone(SolidSimulation& sim) {
     sim.writeSummary(result.status, result.exitCode, wall());
     return result;
   }
-  double dt = time.dt;
   const double growth = std::pow(2.0, 0.25);
   while (sim.integrator().state().t < time.end * (1.0 - 1e-12)) {
     const double t = sim.integrator().state().t;
@@ -31,6 +45,21 @@ RunResult runStandalone(SolidSimulation& sim) {
       sim.acceptStep(h, stats);
       sim.writeFrameIfDue();
       dt = std::min(dt * growth, time.dtMax);
+      const int steps = sim.runMetrics().steps;
+      if (restart.checkpointEvery > 0 && steps % restart.checkpointEvery == 0 && !outDir.empty() &&
+          sim.integrator().state().t < time.end * (1.0 - 1e-12)) {
+        const std::string folder = checkpointFolder(checkpointRoot, steps);
+        makeFolders(folder);
+        Archive a;
+        sim.archive(a);
+        a.io("loop.dt", dt);
+        double seconds = wall();
+        a.io("loop.wall_seconds", seconds);
+        a.write(folder + "/solid.ckp");
+        markCheckpointComplete(folder, {{"step", steps}, {"time", sim.integrator().state().t},
+                                        {"processes", {"solid_fem"}}, {"files", {"solid.ckp"}},
+                                        {"version", versionJson()}});
+      }
       continue;
     }
     dt = 0.5 * h;

@@ -3,6 +3,7 @@
 // Newton fails is retried with dt/2; after a success dt grows back by 2^(1/4) per step up to dt_max; below
 // dt_min the run stops with the last good state written (exit code 3).
 
+#include "common/Checkpoint.hpp"
 #include "solid_fem/SolidSimulation.hpp"
 
 namespace pfsi::solid {
@@ -13,7 +14,10 @@ struct RunResult {
   std::string message;
 };
 
-/// Run the simulation from t = 0 to time.end; writes frames, history rows and the summary.
-RunResult runStandalone(SolidSimulation& simulation);
+/// Run the simulation from t = 0 to time.end; writes frames, history rows and the summary. With
+/// restart.checkpointEvery N, a checkpoint (docs/restart.md) after every N accepted steps into restart.checkpointDir
+/// (default OUT/checkpoints); with restart.restart, continue from that checkpoint instead of t = 0.
+RunResult runStandalone(SolidSimulation& simulation, const RestartOptions& restart = {},
+                        const std::string& outDir = "");
 
 }  // namespace pfsi::solid

@@ -6,6 +6,8 @@
 #include <utility>
 #include <vector>
 
+#include "common/Checkpoint.hpp"
+#include "common/Error.hpp"
 #include "common/Log.hpp"
 #include "common/Version.hpp"
 #include "solid_fem/MaterialsJ2.hpp"
@@ -61,7 +63,7 @@ SolidSimulation::SolidSimulation(std::unique_ptr<SolidSetup> setup, std::string 
     }
     for (const char* c : {"kinetic_energy", "internal_energy", "plastic_dissipation", "external_work"})
       columns.push_back(c);
-    m_history.open(m_outDir + "/history_solid.csv", columns);
+    m_history.open(m_outDir + "/history_solid.csv", columns, CsvWriter::Start::Later);
   }
 }
 
@@ -69,7 +71,7 @@ double SolidSimulation::totalEnergy(const StructuralState& s) const {
   return m_integrator->kineticEnergy(s.v) + s.storedEnergy + s.plasticDissipation - s.externalWork;
 }
 
-SolveStatus SolidSimulation::initialize() {
+SolveStatus SolidSimulation::initialize(bool restoring) {
   const int n = m_setup->mesh.dofCount();
   Eigen::VectorXd v0(n);
   for (int a = 0; a < m_setup->mesh.nodeCount(); ++a) v0.segment<2>(2 * a) = m_setup->initialVelocity;
@@ -79,7 +81,9 @@ SolveStatus SolidSimulation::initialize() {
   const StructuralState& s = m_integrator->state();
   m_metrics.initialEnergy = totalEnergy(s);
   m_metrics.energyScale = m_integrator->kineticEnergy(s.v) + s.storedEnergy;
-  appendHistory(0.0, 0);
+  if (restoring) return status;
+  if (!m_outDir.empty()) m_initialRow = historyRow(0.0, 0);
+  if (!m_framesOnRequestOnly) flushInitialRow();
   writeFrameIfDue();
   return status;
 }
@@ -128,8 +132,19 @@ Eigen::Vector2d SolidSimulation::reactionForce(const ReactionProbe& r) const {
   return f;
 }
 
+void SolidSimulation::flushInitialRow() {
+  if (m_outDir.empty() || m_initialRow.empty()) return;
+  m_history.row(m_initialRow);
+  m_initialRow.clear();
+}
+
 void SolidSimulation::appendHistory(double dt, int iterations) {
-  if (!m_history.isOpen()) return;
+  if (m_outDir.empty()) return;
+  flushInitialRow();
+  m_history.row(historyRow(dt, iterations));
+}
+
+std::vector<double> SolidSimulation::historyRow(double dt, int iterations) const {
   const StructuralState& s = m_integrator->state();
   std::vector<double> row{s.t, dt, static_cast<double>(iterations)};
   for (const Probe& p : m_setup->probes) {
@@ -145,13 +160,14 @@ void SolidSimulation::appendHistory(double dt, int iterations) {
   row.push_back(s.storedEnergy);
   row.push_back(s.plasticDissipation);
   row.push_back(s.externalWork);
-  m_history.row(row);
+  return row;
 }
 
 void SolidSimulation::writeFrame() { writeFrame(m_integrator->state().t); }
 
 void SolidSimulation::writeFrame(double time) {
   if (!m_pvd) return;
+  flushInitialRow();
   const StructuralState& s = m_integrator->state();
   m_pvd->write(time, solidGrid(m_setup->mesh, s.u, s.v, m_system->cellFields()));
   m_lastFrameTime = s.t;
@@ -178,6 +194,39 @@ void SolidSimulation::writeFrameIfDue() {
     if (std::abs(outputTime(m_nextOutput, interval) - t) <= tolerance) label = outputTime(m_nextOutput, interval);
   if (std::abs(m_setup->time.end - t) <= tolerance) label = m_setup->time.end;
   writeFrame(label);
+}
+
+void SolidSimulation::archive(Archive& a) {
+  m_integrator->archive(a);
+  m_system->archive(a);
+  a.io("solid.metrics.steps", m_metrics.steps);
+  a.io("solid.metrics.dt_cuts", m_metrics.dtCuts);
+  a.io("solid.metrics.newton_iterations", m_metrics.newtonIterations);
+  a.io("solid.metrics.newton_iterations_max", m_metrics.newtonIterationsMax);
+  a.io("solid.metrics.energy_scale", m_metrics.energyScale);
+  a.io("solid.metrics.energy_drift", m_metrics.energyDrift);
+  a.io("solid.metrics.initial_energy", m_metrics.initialEnergy);
+  a.io("solid.metrics.probe_peak", m_metrics.probePeak);
+  a.io("solid.metrics.reaction_peak", m_metrics.reactionPeak);
+  a.io("solid.metrics.assembly_seconds", m_metrics.assemblySeconds);
+  a.io("solid.metrics.factor_seconds", m_metrics.factorSeconds);
+  a.io("solid.dt_cut_list", m_dtCutList);
+  a.io("solid.next_output", m_nextOutput);
+  a.io("solid.last_frame_time", m_lastFrameTime);
+  if (m_outDir.empty()) return;
+  std::uint64_t historyBytes = 0;
+  if (a.saving()) {
+    flushInitialRow();
+    historyBytes = m_history.bytes();
+  }
+  a.io("solid.history_bytes", historyBytes);
+  m_pvd->archive(a, "solid.frames");
+  if (a.saving()) return;
+  PFSI_CHECK(m_metrics.probePeak.size() == m_setup->probes.size() &&
+                 m_metrics.reactionPeak.size() == m_setup->reactions.size(),
+             a.path(), "the checkpoint has other probes than this scene");
+  m_initialRow.clear();
+  m_history.resume(historyBytes);
 }
 
 Json SolidSimulation::metrics() const {

@@ -47,8 +47,14 @@ class SolidSimulation {
   /// `outDir` empty: no files are written (tests, benchmark).
   SolidSimulation(std::unique_ptr<SolidSetup> setup, std::string outDir);
 
-  /// Initial state at t = 0 (consistent acceleration), first output frame and history row.
-  SolveStatus initialize();
+  /// Initial state at t = 0 (consistent acceleration), first output frame and history row. The row is written
+  /// with the first frame or step (so that a participant restored by RESTORE, docs/restart.md, never truncates the
+  /// history it resumes).
+  /// restoring: a restart will load the state (archive): no row or frame is written now.
+  SolveStatus initialize(bool restoring = false);
+  /// Restart (docs/restart.md): save or load the committed state, the material states, the metrics, the frames
+  /// listed and the history file's length (loading resumes history_solid.csv there and drops the initial row).
+  void archive(Archive& a);
   /// Solve [t, t + dt] from the committed state with `stepForce` held over the step (trial result).
   StepStats solveStep(double dt, const Eigen::VectorXd& stepForce = Eigen::VectorXd());
   /// Commit the trial state of the last converged solveStep(), append the history row, log progress.
@@ -88,6 +94,8 @@ class SolidSimulation {
 
  private:
   void appendHistory(double dt, int iterations);
+  std::vector<double> historyRow(double dt, int iterations) const;
+  void flushInitialRow();
 
   std::unique_ptr<SolidSetup> m_setup;
   std::string m_outDir;
@@ -100,6 +108,7 @@ class SolidSimulation {
   long long m_nextOutput = 0;  ///< k of the next scheduled frame, at outputTime(k, output_interval)
   bool m_framesOnRequestOnly = false;
   double m_lastFrameTime = -1.0;
+  std::vector<double> m_initialRow;  ///< the t = 0 history row, until the first frame or step writes it
 };
 
 }  // namespace pfsi::solid

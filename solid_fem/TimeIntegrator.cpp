@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <limits>
 
+#include "common/Checkpoint.hpp"
+#include "common/Error.hpp"
 #include "common/Log.hpp"
 
 namespace pfsi::solid {
@@ -285,6 +287,38 @@ StepStats TimeIntegrator::step(double dt, const Eigen::VectorXd& stepForce) {
   tr.storedEnergy = m_system.storedEnergy();
   tr.plasticDissipation = m_system.plasticDissipation();
   return stats;
+}
+
+namespace {
+
+void ioVector(Archive& a, const std::string& name, Eigen::VectorXd& v, Eigen::Index size) {
+  std::vector<double> values(v.data(), v.data() + v.size());
+  a.io(name, values);
+  if (a.saving()) return;
+  PFSI_CHECK(static_cast<Eigen::Index>(values.size()) == size || (values.empty() && name == "solid.last_increment"),
+             a.path(), "record " + name + " has " + std::to_string(values.size()) + " values, this mesh " +
+                           std::to_string(size) + " dofs: the checkpoint is another scene's");
+  v = Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+}
+
+}  // namespace
+
+void TimeIntegrator::archive(Archive& a) {
+  StructuralState& s = m_state;
+  const Eigen::Index n = static_cast<Eigen::Index>(m_constrained.size());
+  a.io("solid.t", s.t);
+  ioVector(a, "solid.u", s.u, n);
+  ioVector(a, "solid.v", s.v, n);
+  ioVector(a, "solid.a", s.a, n);
+  ioVector(a, "solid.internal_force", s.internalForce, n);
+  ioVector(a, "solid.external_force", s.externalForce, n);
+  ioVector(a, "solid.applied_force", s.appliedForce, n);
+  a.io("solid.external_work", s.externalWork);
+  a.io("solid.stored_energy", s.storedEnergy);
+  a.io("solid.plastic_dissipation_state", s.plasticDissipation);
+  ioVector(a, "solid.last_increment", s.lastIncrement, n);
+  a.io("solid.last_dt", s.lastDt);
+  if (a.loading()) m_trial = m_state;
 }
 
 void TimeIntegrator::accept() {

@@ -29,6 +29,10 @@
 #include "solid_fem/GeneralizedAlpha.hpp"
 #include "solid_fem/SparseSolver.hpp"
 
+namespace pfsi {
+class Archive;
+}
+
 namespace pfsi::solid {
 
 struct NewtonSettings {
@@ -94,6 +98,8 @@ class TimeIntegrator {
   double kineticEnergy(const Eigen::VectorXd& v) const;
   /// Restore a saved committed state (the material states must be the committed ones of that state).
   void restore(const StructuralState& s) { m_state = s; }
+  /// Restart (docs/restart.md): save or load the committed state (u, v, a, forces, energies, predictor history).
+  void archive(Archive& a);
 
  private:
   struct Terms;

@@ -28,6 +28,7 @@ namespace {
 struct Arguments : pfsi::ProcessOptions {
   std::string serve;     ///< --serve ENDPOINT: the coupled participant's endpoint
   bool verbose = false;  ///< log every Newton iteration
+  pfsi::RestartOptions restart;  ///< standalone runs (coupled: the coupler asks for checkpoints)
 };
 
 Arguments parse(int argc, char** argv) {
@@ -40,7 +41,10 @@ Arguments parse(int argc, char** argv) {
                  "for the coupler; without it, a standalone run of the structure and time sections")
       ->type_name("ENDPOINT");
   app.add_flag("--verbose", a.verbose, "Log every Newton iteration");
+  line.addRestartOptions(a.restart);
   line.parse(argc, argv);
+  PFSI_CHECK(a.serve.empty() || (a.restart.checkpointEvery == 0 && a.restart.restart.empty()), "--checkpoint-every",
+             "is for standalone runs: a coupled participant checkpoints when the coupler asks");
   line.requireProcessOptions(a);
   return a;
 }
@@ -91,7 +95,7 @@ int main(int argc, char** argv) {
     logInfo("mesh: " + std::to_string(setup->mesh.nodeCount()) + " nodes, " + std::to_string(setup->mesh.cells.size()) +
             " elements, material " + setup->material->name());
     sim = std::make_unique<solid::SolidSimulation>(std::move(setup), args.out);
-    if (args.serve.empty()) return solid::runStandalone(*sim).exitCode;
+    if (args.serve.empty()) return solid::runStandalone(*sim, args.restart, args.out).exitCode;
     const auto start = std::chrono::steady_clock::now();
     solid::CoupledSolver coupled(*sim);
     if (sim->initialize() != SolveStatus::Converged) {
