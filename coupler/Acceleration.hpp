@@ -9,6 +9,10 @@
 
 #include "coupler/CouplingSettings.hpp"
 
+namespace pfsi {
+class Archive;
+}
+
 namespace pfsi::coupler {
 
 class Acceleration {
@@ -28,6 +32,9 @@ class Acceleration {
   virtual void rejectStep() {}
   /// The relaxation factor of the last update (1 for explicit, and for an IQN-ILS quasi-Newton update).
   virtual double omega() const = 0;
+  /// Restart (docs/restart.md): save or load what carries over between accepted steps (Aitken's ω, IQN-ILS's
+  /// reused columns), called between steps.
+  virtual void archive(Archive& a) = 0;
 };
 
 /// The acceleration the settings ask for.

@@ -4,6 +4,8 @@
 #include <cassert>
 #include <cmath>
 
+#include "common/Checkpoint.hpp"
+
 namespace pfsi::coupler {
 
 double aitkenFactor(double omegaPrevious, const Eigen::VectorXd& residualPrevious, const Eigen::VectorXd& residual) {
@@ -37,6 +39,11 @@ Eigen::VectorXd AitkenRelaxation::update(const Eigen::VectorXd& x, const Eigen::
   Eigen::VectorXd next = x + m_omega * residual;
   m_previousResidual = std::move(residual);
   return next;
+}
+
+void AitkenRelaxation::archive(Archive& a) {
+  a.io("aitken.omega", m_omega);
+  a.io("aitken.omega_accepted", m_omegaAccepted);
 }
 
 void AitkenRelaxation::acceptStep() { m_omegaAccepted = m_omega; }

@@ -18,6 +18,7 @@ class AitkenRelaxation : public Acceleration {
   void acceptStep() override;
   void rejectStep() override;
   double omega() const override { return m_omega; }
+  void archive(Archive& a) override;
 
  private:
   double m_omega0, m_omegaMax;

@@ -52,13 +52,16 @@ bool couplingConverged(double residualNorm, double outputNorm, double tolerance,
 }
 
 Coupler::Coupler(CouplerSettings settings, CouplingParticipant& fluid, CouplingParticipant& structure,
-                 std::string outDir)
+                 std::string outDir, RestartOptions restart)
     : m_settings(settings),
       m_fluid(fluid),
       m_structure(structure),
       m_outDir(std::move(outDir)),
       m_acceleration(makeAcceleration(settings.coupling)),
-      m_time(settings.time, settings.coupling.dtGrowth) {}
+      m_time(settings.time, settings.coupling.dtGrowth),
+      m_restart(std::move(restart)) {
+  if (m_restart.checkpointDir.empty()) m_restart.checkpointDir = m_outDir + "/checkpoints";
+}
 
 CouplingParticipant& Coupler::call(CouplingParticipant& p) {
   m_current = &p;
@@ -88,9 +91,11 @@ ExitCode Coupler::run() {
   m_startWall = wallSeconds();
   try {
     std::filesystem::create_directories(m_outDir);
+    if (!m_restart.restart.empty()) m_restartFolder = resolveRestart(m_restart.restart);
     m_csv.open(m_outDir + "/history_coupling.csv",
                {"time", "dt", "step", "iterations", "residual", "omega", "retries", "interface_work",
-                "interface_work_previous_load"});
+                "interface_work_previous_load"},
+               m_restartFolder.empty() ? CsvWriter::Start::Now : CsvWriter::Start::Later);
   } catch (const std::exception& e) {
     logError("--out " + m_outDir + ": cannot write the coupling history: " + e.what());
     return ExitCode::BadInput;
@@ -166,7 +171,10 @@ std::string Coupler::runSteps() {
     ~LoopTimer() { loop = wallSeconds() - start; }
   } loopTimer{loopStart, m_timings.loop};
   std::int64_t step = 0;
-  postBoth({protocol::ControlRequest::Kind::Output, step, m_time.time()});
+  if (m_restartFolder.empty())
+    postBoth({protocol::ControlRequest::Kind::Output, step, m_time.time()});
+  else
+    step = restoreCheckpoint();
   int retries = 0;
   while (!m_time.finished()) {
     const double t = m_time.time();
@@ -179,6 +187,8 @@ std::string Coupler::runSteps() {
       acceptStep(step, dt, attempt, retries);
       retries = 0;
       if (m_time.outputDue()) postBoth({protocol::ControlRequest::Kind::Output, step, m_time.outputTime()});
+      if (m_restart.checkpointEvery > 0 && step % m_restart.checkpointEvery == 0 && !m_time.finished())
+        writeCheckpoint(step);
       continue;
     }
     postBoth({protocol::ControlRequest::Kind::Reject, step + 1});
@@ -358,7 +368,7 @@ void Coupler::finish(ExitCode code, const std::string& status, const std::string
                   {"message", message},
                   {"steps", m_stats.steps},
                   {"simulated_time_s", m_stats.time},
-                  {"wall_time_s", wallSeconds() - m_startWall},
+                  {"wall_time_s", m_wallBefore + wallSeconds() - m_startWall},
                   {"coupling",
                    {{"algorithm", m_acceleration->name()},
                     {"iterations_mean", m_stats.iterationsMean()},
@@ -380,12 +390,89 @@ void Coupler::finish(ExitCode code, const std::string& status, const std::string
                     {"round_trips", m_timings.roundTrips},
                     {"structure_requests", m_timings.structureRequests}}},
                   {"participants", m_participantSummaries},
+                  {"restarted_from", m_restartFolder},
                   {"version", versionJson()}};
   try {
     writeJsonFile(m_outDir + "/summary_coupling.json", summary);
   } catch (const InputError& e) {
     logError(e.what());
   }
+}
+
+void Coupler::archive(Archive& a, std::int64_t& step) {
+  a.io("coupler.step", step);
+  m_time.archive(a);
+  auto ioVector = [&a](const std::string& name, Eigen::VectorXd& v) {
+    std::vector<double> values(v.data(), v.data() + v.size());
+    a.io(name, values);
+    if (a.loading()) v = toVector(values);
+  };
+  ioVector("coupler.displacement", m_history.displacement);
+  ioVector("coupler.velocity", m_history.velocity);
+  bool hasPrevious = m_history.previousDisplacement.has_value();
+  a.io("coupler.has_previous_displacement", hasPrevious);
+  Eigen::VectorXd previous =
+      a.saving() && m_history.previousDisplacement ? *m_history.previousDisplacement : Eigen::VectorXd();
+  ioVector("coupler.previous_displacement", previous);
+  if (a.loading()) {
+    m_history.previousDisplacement.reset();
+    if (hasPrevious) m_history.previousDisplacement = previous;
+  }
+  a.io("coupler.previous_dt", m_history.previousDt);
+  ioVector("coupler.previous_force", m_previousForce);
+  a.io("coupler.stats", m_stats);
+  m_acceleration->archive(a);
+  std::uint64_t historyBytes = a.saving() ? m_csv.bytes() : 0;
+  a.io("coupler.history_bytes", historyBytes);
+  double wall = m_wallBefore + wallSeconds() - m_startWall;
+  a.io("coupler.wall_seconds", wall);
+  if (a.saving()) return;
+  m_wallBefore = wall;
+  const auto nodes = static_cast<Eigen::Index>(2 * m_structureNodes);
+  PFSI_CHECK(m_history.displacement.size() == nodes && m_history.velocity.size() == nodes &&
+                 m_previousForce.size() == nodes,
+             a.path(), "the checkpoint's interface has " + std::to_string(m_history.displacement.size() / 2) +
+                           " structure nodes, this run " + std::to_string(m_structureNodes));
+  m_csv.resume(historyBytes);
+}
+
+void Coupler::writeCheckpoint(std::int64_t step) {
+  for (CouplingParticipant* p : {&m_fluid, &m_structure})
+    if (!p->canCheckpoint()) {
+      logWarning(p->name() + " does not checkpoint (its WELCOME said so): no checkpoints are written");
+      m_restart.checkpointEvery = 0;
+      return;
+    }
+  awaitControls();  // the step's ACCEPT (and OUTPUT) are done and recorded
+  const std::string folder = checkpointFolder(m_restart.checkpointDir, step);
+  makeFolders(folder);
+  const double t = m_time.time();
+  post(m_fluid, {protocol::ControlRequest::Kind::Checkpoint, step, t, 0.0, folder + "/fluid.ckp"});
+  post(m_structure, {protocol::ControlRequest::Kind::Checkpoint, step, t, 0.0, folder + "/structure.ckp"});
+  awaitControls();
+  Archive a;
+  archive(a, step);
+  a.write(folder + "/coupling.ckp");
+  markCheckpointComplete(folder, {{"step", step},
+                                  {"time", t},
+                                  {"processes", {m_fluid.name(), m_structure.name(), "coupler"}},
+                                  {"files", {"fluid.ckp", "structure.ckp", "coupling.ckp"}},
+                                  {"version", versionJson()}});
+}
+
+std::int64_t Coupler::restoreCheckpoint() {
+  for (CouplingParticipant* p : {&m_fluid, &m_structure})
+    PFSI_CHECK(p->canCheckpoint(), "--restart",
+               p->name() + " does not checkpoint (its WELCOME said so): this run cannot be continued");
+  Archive a = Archive::read(m_restartFolder + "/coupling.ckp");
+  std::int64_t step = 0;
+  archive(a, step);
+  post(m_fluid, {protocol::ControlRequest::Kind::Restore, step, 0.0, 0.0, m_restartFolder + "/fluid.ckp"});
+  post(m_structure, {protocol::ControlRequest::Kind::Restore, step, 0.0, 0.0, m_restartFolder + "/structure.ckp"});
+  awaitControls();
+  logInfo("restarted from " + m_restartFolder + " at t = " + formatNumber(m_time.time()) + " s (step " +
+          std::to_string(step) + ")");
+  return step;
 }
 
 }  // namespace pfsi::coupler

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "common/Checkpoint.hpp"
 #include "common/Csv.hpp"
 #include "common/Error.hpp"
 #include "coupler/Acceleration.hpp"
@@ -57,8 +58,10 @@ struct CouplerTimings {
 
 class Coupler {
  public:
-  /// `outDir` receives history_coupling.csv and summary_coupling.json.
-  Coupler(CouplerSettings settings, CouplingParticipant& fluid, CouplingParticipant& structure, std::string outDir);
+  /// `outDir` receives history_coupling.csv and summary_coupling.json. `restart`: checkpoints every N accepted
+  /// steps of the coupler and both participants, or a continuation from one (docs/restart.md).
+  Coupler(CouplerSettings settings, CouplingParticipant& fluid, CouplingParticipant& structure, std::string outDir,
+          RestartOptions restart = {});
 
   /// Handshake, mapping, time loop, shutdown and summary. Returns Ok, BadInput (mapping inconsistent),
   /// NumericalFailure (dt below dt_min) or ParticipantLost (a participant vanished or broke the protocol).
@@ -113,6 +116,13 @@ class Coupler {
   template <class Wait>
   decltype(auto) waitOn(CouplingParticipant& p, Wait&& wait);
   void finish(ExitCode code, const std::string& status, const std::string& message, CouplingParticipant* skip);
+  /// Restart (docs/restart.md): the coupler's own state between steps (time control, interface history,
+  /// acceleration, statistics, history file length).
+  void archive(Archive& a, std::int64_t& step);
+  /// After an accepted step, when one is due: CHECKPOINT to both participants, then coupling.ckp, then COMPLETE.
+  void writeCheckpoint(std::int64_t step);
+  /// After the handshake: RESTORE to both participants and load coupling.ckp; returns the restored step.
+  std::int64_t restoreCheckpoint();
 
   CouplerSettings m_settings;
   CouplingParticipant& m_fluid;
@@ -134,6 +144,9 @@ class Coupler {
   double m_lastProgress = -1.0;
   double m_startWall = 0.0;
   Json m_participantSummaries = Json::object();
+  RestartOptions m_restart;
+  std::string m_restartFolder;  ///< the checkpoint this run continues ("" for a fresh run)
+  double m_wallBefore = 0.0;    ///< wall time of the runs this one continues, s
 };
 
 }  // namespace pfsi::coupler

@@ -26,6 +26,7 @@ CouplerArguments parseCouplerArguments(const std::vector<std::string>& args) {
       ->type_name("ENDPOINT");
   app.add_option("--structure", a.structure, "The structure participant's endpoint; required unless --check")
       ->type_name("ENDPOINT");
+  line.addRestartOptions(a.restart);
   line.parse(args);
   line.requireProcessOptions(a);
   const std::string help = " (coupler --help lists the options)";
@@ -77,7 +78,7 @@ int runCoupler(const std::vector<std::string>& args, const ParticipantFactory& m
   const auto fluid = makeParticipant(participantName(scene, "fluid"), arguments.fluid, protocol::Role::Fluid, secret);
   const auto structure =
       makeParticipant(participantName(scene, "structure"), arguments.structure, protocol::Role::Structure, secret);
-  Coupler coupler(settings, *fluid, *structure, arguments.out);
+  Coupler coupler(settings, *fluid, *structure, arguments.out, arguments.restart);
   return static_cast<int>(coupler.run());
 }
 

@@ -16,6 +16,7 @@ namespace pfsi::coupler {
 /// The options every process has (secretFile empty = none) and the participants' endpoints.
 struct CouplerArguments : ProcessOptions {
   std::string fluid, structure;  ///< --fluid, --structure ENDPOINT
+  RestartOptions restart;        ///< --checkpoint-every, --checkpoint-dir, --restart (docs/restart.md)
 };
 
 /// Parse the command line (without the program name); throws InputError naming the option, and

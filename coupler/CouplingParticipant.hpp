@@ -22,7 +22,7 @@ class CouplingParticipant {
   virtual const std::string& name() const = 0;
   /// Connect, check the role, and return the participant's interface mesh (nothing may be outstanding).
   virtual protocol::InterfaceMesh handshake() = 0;
-  /// Send a BEGIN_STEP, ACCEPT, REJECT or OUTPUT and return before it is done.
+  /// Send a BEGIN_STEP, ACCEPT, REJECT, OUTPUT, CHECKPOINT or RESTORE and return before it is done.
   virtual void post(const protocol::ControlRequest& request) = 0;
   /// Send a SOLVE and return before it is done (one SOLVE outstanding at most).
   virtual void postSolve(std::int64_t step, int iteration, const protocol::FieldMap& inputs) = 0;
@@ -30,6 +30,8 @@ class CouplingParticipant {
   virtual void awaitReply() = 0;
   /// Wait until the requests posted before the outstanding SOLVE are done, then for its result.
   virtual protocol::SolveResult awaitResult() = 0;
+  /// After handshake(): whether its WELCOME announced checkpoints (CHECKPOINT and RESTORE, docs/restart.md).
+  virtual bool canCheckpoint() const { return false; }
   /// Stop the participant and return its final summary (outstanding requests are drained). Never throws.
   virtual Json shutdown() = 0;
 };

@@ -2,6 +2,9 @@
 
 #include <cassert>
 
+#include "common/Checkpoint.hpp"
+#include "common/Error.hpp"
+
 namespace pfsi::coupler {
 
 FilteredLeastSquares filteredLeastSquares(const Eigen::MatrixXd& V, const Eigen::VectorXd& r, double filter) {
@@ -62,6 +65,36 @@ Eigen::VectorXd IqnIls::update(const Eigen::VectorXd& x, const Eigen::VectorXd& 
   }
   m_omega = m_omega0;
   return x + m_omega0 * residual;
+}
+
+void IqnIls::archive(Archive& a) {
+  // Between steps: the columns kept for reuse (v, w stacked column after column) and their ages.
+  std::vector<double> v, w;
+  std::vector<int> ages;
+  std::int64_t rows = m_columns.empty() ? 0 : m_columns.front().v.size();
+  for (const Column& c : m_columns) {
+    v.insert(v.end(), c.v.data(), c.v.data() + c.v.size());
+    w.insert(w.end(), c.w.data(), c.w.data() + c.w.size());
+    ages.push_back(c.age);
+  }
+  a.io("iqn.omega", m_omega);
+  a.io("iqn.rows", rows);
+  a.io("iqn.v", v);
+  a.io("iqn.w", w);
+  a.io("iqn.ages", ages);
+  if (a.saving()) return;
+  const std::size_t n = static_cast<std::size_t>(rows);
+  PFSI_CHECK(v.size() == n * ages.size() && w.size() == n * ages.size(), a.path(),
+             "the IQN-ILS columns of the checkpoint are inconsistent");
+  m_columns.clear();
+  for (std::size_t j = 0; j < ages.size(); ++j) {
+    Column c;
+    c.v = Eigen::Map<const Eigen::VectorXd>(v.data() + j * n, static_cast<Eigen::Index>(n));
+    c.w = Eigen::Map<const Eigen::VectorXd>(w.data() + j * n, static_cast<Eigen::Index>(n));
+    c.age = ages[j];
+    m_columns.push_back(std::move(c));
+  }
+  m_hasPrevious = false;
 }
 
 void IqnIls::acceptStep() {

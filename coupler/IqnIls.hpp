@@ -21,6 +21,7 @@ class IqnIls : public Acceleration {
   void acceptStep() override;
   void rejectStep() override;
   double omega() const override { return m_omega; }
+  void archive(Archive& a) override;
   /// Columns in use after the last update (after filtering).
   int columns() const { return static_cast<int>(m_columns.size()); }
 

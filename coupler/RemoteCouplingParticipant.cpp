@@ -20,6 +20,7 @@ const std::string& RemoteCouplingParticipant::name() const { return m_remote.nam
 
 protocol::InterfaceMesh RemoteCouplingParticipant::handshake() {
   protocol::HandshakeReply reply = m_remote.handshake();
+  m_checkpoint = reply.checkpoint;
   logInfo("connected to " + name() + ": " + reply.info.solverName + " " + reply.info.solverVersion + ", " +
           std::to_string(reply.mesh.nodeCount()) + " interface nodes");
   return std::move(reply.mesh);

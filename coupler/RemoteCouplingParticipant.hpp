@@ -19,9 +19,11 @@ class RemoteCouplingParticipant : public CouplingParticipant {
   void awaitReply() override;
   protocol::SolveResult awaitResult() override;
   Json shutdown() override;
+  bool canCheckpoint() const override { return m_checkpoint; }
 
  private:
   protocol::RemoteParticipant m_remote;
+  bool m_checkpoint = false;
 };
 
 }  // namespace pfsi::coupler

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/Checkpoint.hpp"
 #include "common/Vtu.hpp"
 
 namespace pfsi::coupler {
@@ -50,6 +51,24 @@ bool TimeStepControl::outputDue() {
   }
   if (std::abs(m_settings.end - m_time) <= margin) m_outputTime = m_settings.end;
   return true;
+}
+
+void TimeStepControl::archive(Archive& a) {
+  a.io("time.t", m_time);
+  a.io("time.dt", m_dt);
+  a.io("time.next_output", m_nextOutput);
+  a.io("time.output_time", m_outputTime);
+  Json cuts = Json::array();
+  for (const DtCut& c : m_cuts)
+    cuts.push_back({{"time", c.time}, {"dt", c.dt}, {"reason", c.reason}, {"process", c.process},
+                    {"dt_after", c.dtAfter}, {"code", c.code}});
+  a.io("time.cuts", cuts);
+  if (a.saving()) return;
+  m_cuts.clear();
+  for (const Json& c : cuts)
+    m_cuts.push_back({c.at("time").get<double>(), c.at("dt").get<double>(), c.at("reason").get<std::string>(),
+                      c.at("process").get<std::string>(), c.at("dt_after").get<double>(),
+                      c.at("code").get<std::string>()});
 }
 
 }  // namespace pfsi::coupler

@@ -7,6 +7,10 @@
 
 #include "coupler/CouplingSettings.hpp"
 
+namespace pfsi {
+class Archive;
+}
+
 namespace pfsi::coupler {
 
 struct DtCut {
@@ -38,6 +42,8 @@ class TimeStepControl {
   /// The time to label the output outputDue() announced: the scheduled time k * output_interval (or t_end) when t
   /// is within the round-off margin of it, else t; never the sum of steps with its round-off (0.05000000000000004).
   double outputTime() const { return m_outputTime; }
+  /// Restart (docs/restart.md): save or load t, dt, the output schedule and the cuts so far.
+  void archive(Archive& a);
 
  private:
   /// Times closer than this are the same (a fraction of the current step: the round-off of summed steps).

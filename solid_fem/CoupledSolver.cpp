@@ -31,6 +31,7 @@ protocol::InterfaceMesh CoupledSolver::interfaceMesh() {
 }
 
 void CoupledSolver::beginStep(std::int64_t, double, double dt) {
+  m_started = true;
   m_dt = dt;
   m_haveSolution = false;
 }
@@ -88,7 +89,10 @@ void CoupledSolver::rejectStep() {
   m_haveSolution = false;
 }
 
-void CoupledSolver::writeOutput(double t) { m_sim.writeFrame(t); }
+void CoupledSolver::writeOutput(double t) {
+  m_started = true;
+  m_sim.writeFrame(t);
+}
 
 void CoupledSolver::saveCheckpoint(std::int64_t step, double, const std::string& path) {
   Archive a;
@@ -106,6 +110,7 @@ void CoupledSolver::restoreCheckpoint(std::int64_t step, const std::string& path
              "holds step " + std::to_string(saved) + ", the coupler restores step " + std::to_string(step));
   m_sim.archive(a);
   m_haveSolution = false;
+  m_started = true;
   logInfo("restored step " + std::to_string(step) + " from " + path);
 }
 

@@ -22,6 +22,9 @@ class CoupledSolver : public protocol::Solver {
   void writeOutput(double t) override;
   Json finalSummary() override;
   bool canCheckpoint() const override { return true; }
+  /// Whether the coupler got as far as an OUTPUT, a step or a RESTORE: only then are files written at the end
+  /// (a run refused at its RESTORE leaves the history and frames it was to resume untouched).
+  bool started() const { return m_started; }
   void saveCheckpoint(std::int64_t step, double t, const std::string& path) override;
   void restoreCheckpoint(std::int64_t step, const std::string& path) override;
 
@@ -31,6 +34,7 @@ class CoupledSolver : public protocol::Solver {
   double m_dt = 0.0;
   StepStats m_lastStats;
   bool m_haveSolution = false;
+  bool m_started = false;
 };
 
 }  // namespace pfsi::solid

@@ -110,7 +110,7 @@ int main(int argc, char** argv) {
                          : code == 2 ? "bad_input"
                          : code == 3 ? "numerical_failure"
                                      : "participant_lost";
-    sim->writeFinalFrame();
+    if (coupled.started()) sim->writeFinalFrame();
     sim->writeSummary(status, code, wall);
     return code;
   } catch (const CommandLineExit& e) {

@@ -41,6 +41,8 @@ from pfsi_launcher.scene_text import MAX_NESTING_DEPTH, MAX_SCENE_BYTES, SAFE_NA
     is_safe_name, load_json_text, parse_scene_text, read_scene_text  # noqa: E402
 from pfsi_launcher.scene_schema import SchemaError, validate as validate_schema  # noqa: E402
 from pfsi_launcher.units import units_of  # noqa: E402
+from pfsi_launcher.restart import CHECKPOINT_FOLDER, RestartError, read_restart_info, \
+    write_restart_info  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_SCENE = ROOT / "cases" / "bird_rigid_plate_coarse.json"
@@ -673,6 +675,8 @@ class Runner:
         self.first_failure = None
         self.lost_reports = []   # names of participants the others reported lost, in order
         self.threads = []
+        self.checkpoint_every = 0   # --checkpoint-every N, forwarded to the driver
+        self.restart = False        # --restart: the driver continues from out_dir/checkpoints
 
     def coupled(self) -> bool:
         return any(p.role == "coupler" for p in self.processes)
@@ -683,6 +687,12 @@ class Runner:
 
     def command_of(self, process: Process, scene_path: Path, out_dir: Path, force: bool) -> list[str]:
         command = process.command + ["--scene", str(scene_path), "--out", str(out_dir)]
+        if process is self.driver() and process.builtin:   # restart (docs/restart.md): the driver drives it
+            if self.checkpoint_every:
+                command += ["--checkpoint-every", str(self.checkpoint_every),
+                            "--checkpoint-dir", str(out_dir / CHECKPOINT_FOLDER)]
+            if self.restart:
+                command += ["--restart", str(out_dir / CHECKPOINT_FOLDER)]
         if process.endpoint:
             command += ["--serve", process.endpoint]
         if process.role == "coupler":
@@ -708,7 +718,10 @@ class Runner:
             if self.interrupted is not None:
                 break
             command = self.command_of(process, scene_path, out_dir, force)
-            process.log = open(out_dir / "logs" / f"{process.name}.log", "w", encoding="utf-8")
+            process.log = open(out_dir / "logs" / f"{process.name}.log", "a" if self.restart else "w",
+                               encoding="utf-8")
+            if self.restart:
+                process.log.write(f"--- restart from {out_dir / CHECKPOINT_FOLDER} ---\n")
             process.log.write("$ " + " ".join(command) + "\n")
             process.log.flush()
             try:
@@ -1202,6 +1215,20 @@ def report(scene: dict[str, Any], scene_path: Path, out_dir: Path, coupled: bool
                          "fine\n")
 
 
+def clear_for_restart(out_dir, components):
+    """A restart keeps what the processes resume (history_<c>.csv, <c>.pvd, the frames, the checkpoints, the
+    logs, appended to) and removes what the launcher rebuilds at the end (joined history, summaries, plots)."""
+    names = ["history.csv", "history_units.json", "summary.json"]
+    for c in components:
+        names += [f"history_{c}_units.json", f"summary_{c}.json"]
+    for name in names:
+        (out_dir / name).unlink(missing_ok=True)
+    for pattern in ("history*.png", "particles_*.png"):
+        for path in out_dir.glob(pattern):
+            path.unlink()
+    (out_dir / "logs").mkdir(exist_ok=True)
+
+
 def clear_previous(out_dir, components):
     """Remove files a previous run of these components left, so that nothing stale is merged."""
     names = ["history.csv", "history_units.json", "summary.json"]
@@ -1216,6 +1243,7 @@ def clear_previous(out_dir, components):
         for path in out_dir.glob(pattern):
             path.unlink()
     shutil.rmtree(out_dir / "logs", ignore_errors=True)
+    shutil.rmtree(out_dir / CHECKPOINT_FOLDER, ignore_errors=True)
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -1239,10 +1267,21 @@ def parse_arguments(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--force", action="store_true",
                         help="run even when the solvers' estimates exceed the available memory or their own limits "
                              "(forwarded to fluid_pfem, solid_fem, coupler and the mocks)")
+    parser.add_argument("--checkpoint-every", type=int, metavar="N",
+                        help="write a checkpoint of every process after every N accepted steps into "
+                             "OUT/checkpoints (docs/restart.md)")
+    parser.add_argument("--restart", metavar="DIR",
+                        help="continue the run whose output folder is DIR from its newest complete checkpoint "
+                             "(DIR/checkpoints); the scene and the options are the first run's")
     parser.add_argument("--version", action="store_true",
                         help="print the pfsi version, the checkout's git describe and each executable's --version "
                              "(version, commit, build type, compiler, flags), and exit")
     args = parser.parse_args(argv)
+    if args.checkpoint_every is not None and args.checkpoint_every < 1:
+        parser.error(f"--checkpoint-every: expected a number of steps >= 1, got {args.checkpoint_every}")
+    if args.restart and (args.scene or args.out):
+        parser.error("--restart DIR: the scene and the output folder are those of the run in DIR "
+                     "(give neither a scene nor --out)")
     if args.version:
         from pfsi_launcher.version import version_report
         bin_dir = Path(args.bin_dir or os.environ.get("PFSI_BIN_DIR") or ROOT / "build" / "bin").resolve()
@@ -1256,6 +1295,13 @@ class Launch:
     failures, interrupts, a launcher error), except into an output folder that another live run holds."""
 
     def __init__(self, args: argparse.Namespace) -> None:
+        self.restart_info = read_restart_info(Path(args.restart)) if args.restart else None
+        if self.restart_info is not None:
+            args.scene, args.out = self.restart_info["scene_file"], args.restart
+            for key in ("transport", "bind_address", "force"):
+                setattr(args, key, self.restart_info.get(key, getattr(args, key)))
+            if args.checkpoint_every is None:
+                args.checkpoint_every = self.restart_info.get("checkpoint_every")
         self.args = args
         self.started_at = time.monotonic()
         self.started_unix = time.time()
@@ -1396,14 +1442,29 @@ class Launch:
         out_dir, processes = self.out_dir, self.processes
         components = [p.component for p in sorted(processes, key=lambda p: p.role != "coupler")]
         try:
-            clear_previous(out_dir, components)
-            (out_dir / "logs").mkdir()
+            if self.restart_info is not None:
+                if not all(p.builtin for p in processes):
+                    raise BadInput("--restart: only runs of fluid_pfem, solid_fem and coupler restart (a custom "
+                                   "participant must announce checkpoints, docs/restart.md)")
+                clear_for_restart(out_dir, components)
+            else:
+                clear_previous(out_dir, components)
+                (out_dir / "logs").mkdir()
+                if self.args.checkpoint_every:
+                    write_restart_info(out_dir, self.scene_path, self.args)
+        except BadInput as error:
+            sys.stderr.write(f"pfsi: bad input: {error}\n")
+            return self.finish_before_start(EXIT_BAD_INPUT, str(error))
         except OSError as error:
             message = f"--out: cannot prepare the output folder {out_dir}: {error}"
             sys.stderr.write(f"pfsi: bad input: {message}\n")
             return self.finish_before_start(EXIT_BAD_INPUT, message)
         progress = Progress(t_end, self.args.progress_interval)
         runner = Runner(processes, progress, self.args.transport, self.args.bind_address)
+        runner.checkpoint_every = self.args.checkpoint_every or 0
+        runner.restart = self.restart_info is not None
+        if runner.restart:
+            self.base["restarted_from"] = self.restart_info["checkpoint"]
         runner.interrupted = self.interrupt.signum   # a signal between the checks and now
         self.runner = runner
         self.interrupt.runner = runner
@@ -1449,7 +1510,11 @@ class Launch:
 
 def main(argv: list[str]) -> int:
     args = parse_arguments(argv)
-    launch = Launch(args)
+    try:
+        launch = Launch(args)
+    except RestartError as error:
+        sys.stderr.write(f"pfsi: bad input: {error}\n")
+        return EXIT_BAD_INPUT
     launch.interrupt.install()   # before the checks: a signal never leaves a child behind
     try:
         return launch.run()

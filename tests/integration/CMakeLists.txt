@@ -29,6 +29,10 @@ pfsi_add_python_tests(SCRIPTS output_units:unit LABELS "outputs;coupler" TIMEOUT
 if(TARGET fluid_pfem AND TARGET solid_fem)
   pfsi_add_python_tests(SCRIPTS outputs_read:integration LABELS "outputs;coupler;fluid;solid" TIMEOUT 300)
 endif()
+if(TARGET fluid_pfem AND TARGET solid_fem AND TARGET coupler)
+  # Issue 20 "Restart": kill -9 at random moments and --restart give a byte-identical history (docs/restart.md).
+  pfsi_add_python_tests(SCRIPTS restart:integration LABELS "restart;fluid;solid;coupler" TIMEOUT 600)
+endif()
 if(TARGET fluid_pfem)
   # Issue 19 "Budgets in every run": summary.json metrics.conservation after a short real fluid run (docs/fluid.md).
   pfsi_add_python_tests(SCRIPTS fluid_budgets:integration LABELS "fluid;outputs" TIMEOUT 300)
