@@ -19,10 +19,11 @@ BIN = Path(os.environ.get("PFSI_BIN_DIR") or ROOT / "build" / "bin")
 CONFIGURED = [name for name in os.environ.get("PFSI_CLI_EXECUTABLES", "").split(";") if name]
 
 PARTICIPANT = ["--scene", "--out", "--serve", "--secret-file", "--check", "--force"]
+RESTART = ["--checkpoint-every", "--checkpoint-dir", "--restart"]   # the driving processes (docs/restart.md)
 OPTIONS = {   # every option each one takes, besides -h,--help and --version
-    "fluid_pfem": PARTICIPANT,
-    "solid_fem": PARTICIPANT + ["--verbose"],
-    "coupler": ["--scene", "--out", "--fluid", "--structure", "--secret-file", "--check", "--force"],
+    "fluid_pfem": PARTICIPANT + RESTART,
+    "solid_fem": PARTICIPANT + ["--verbose"] + RESTART,
+    "coupler": ["--scene", "--out", "--fluid", "--structure", "--secret-file", "--check", "--force"] + RESTART,
     "mock_fluid": PARTICIPANT,
     "mock_structure": PARTICIPANT,
     "bench_fluid": ["--sizes", "--steps", "--rounds", "--remesh-only", "--solver", "--flow", "--h"],
@@ -143,7 +144,7 @@ class LauncherCommandLine(unittest.TestCase):
         done = run([PYTHON, pfsi_testing.LAUNCHER, "--help"])
         self.assertEqual(done.returncode, 0, done.stderr)
         for option in ("--out", "--bin-dir", "--no-plots", "--transport", "--progress-interval", "--force",
-                       "--version", "--help"):
+                       "--checkpoint-every", "--restart", "--version", "--help"):
             self.assertIn(option, done.stdout)
 
     def test_version_prints_the_checkout_and_every_executable(self):

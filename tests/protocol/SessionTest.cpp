@@ -153,5 +153,70 @@ TEST(ParticipantSession, ErrorFromCouplerIsNotAnsweredAndShutdownSaysBye) {
   EXPECT_EQ(f.session.exitCode(), ExitCode::Ok);
 }
 
+
+/// A solver that checkpoints: records what CHECKPOINT and RESTORE asked for (docs/restart.md).
+struct CheckpointingSolver : test::SpringSolver {
+  CheckpointingSolver() : SpringSolver(3) {}
+  bool canCheckpoint() const override { return true; }
+  void saveCheckpoint(std::int64_t step, double, const std::string& path) override { saved.emplace_back(step, path); }
+  void restoreCheckpoint(std::int64_t step, const std::string& path) override { restored.emplace_back(step, path); }
+  std::vector<std::pair<std::int64_t, std::string>> saved, restored;
+};
+
+TEST(ParticipantSession, CheckpointOnlyFromASolverThatAnnouncesIt) {
+  SessionFixture f;
+  const Message welcome = f.hello();
+  EXPECT_EQ(welcome.fields.at("checkpoint"), false);
+  EXPECT_EQ(code(f.send(MessageType::Checkpoint, {{"step", 0}, {"t", 0.0}, {"path", "/tmp/x.ckp"}})),
+            errc::kOutOfOrder);
+  EXPECT_EQ(code(f.send(MessageType::Restore, {{"step", 3}, {"path", "/tmp/x.ckp"}})), errc::kOutOfOrder);
+}
+
+TEST(ParticipantSession, CheckpointOfTheLastAcceptedStepWhenIdle) {
+  CheckpointingSolver solver;
+  ParticipantSession session{{"spring_fluid", "1.0", Role::Fluid, 2}, solver};
+  std::int64_t seq = 0;
+  auto send = [&](MessageType type, Json fields, FieldMap arrays = {}) {
+    Message m{type, ++seq, std::move(fields), std::move(arrays)};
+    return *session.handle(m);
+  };
+  const Message welcome =
+      send(MessageType::Hello, {{"role", "fluid"}, {"dimension", 2}, {"solver_name", "t"}, {"solver_version", "0"}});
+  EXPECT_EQ(welcome.fields.at("checkpoint"), true);
+  auto checkpoint = [&](std::int64_t step) {
+    return send(MessageType::Checkpoint, {{"step", step}, {"t", 0.0}, {"path", "/tmp/s.ckp"}});
+  };
+  EXPECT_EQ(send(MessageType::BeginStep, {{"step", 1}, {"t", 0.0}, {"dt", 1e-3}}).type, MessageType::Ok);
+  EXPECT_EQ(code(checkpoint(1)), errc::kOutOfOrder);  // step 1 is open
+  FieldMap in;
+  in["displacement"] = Field{2, std::vector<double>(6, 0.1)};
+  in["velocity"] = Field{2, std::vector<double>(6, 0.0)};
+  EXPECT_EQ(send(MessageType::Solve, {{"step", 1}, {"iter", 0}}, in).type, MessageType::Result);
+  EXPECT_EQ(send(MessageType::Accept, {{"step", 1}}).type, MessageType::Ok);
+  EXPECT_EQ(code(checkpoint(2)), errc::kOutOfOrder);  // not the last accepted step
+  EXPECT_EQ(checkpoint(1).type, MessageType::Ok);
+  ASSERT_EQ(solver.saved.size(), 1u);
+  EXPECT_EQ(solver.saved[0], std::make_pair(std::int64_t{1}, std::string("/tmp/s.ckp")));
+  // RESTORE only before the first BEGIN_STEP: this participant has stepped.
+  EXPECT_EQ(code(send(MessageType::Restore, {{"step", 1}, {"path", "/tmp/s.ckp"}})), errc::kOutOfOrder);
+  EXPECT_TRUE(solver.restored.empty());
+}
+
+TEST(ParticipantSession, RestoreSetsTheLastAcceptedStep) {
+  CheckpointingSolver solver;
+  ParticipantSession session{{"spring_fluid", "1.0", Role::Fluid, 2}, solver};
+  std::int64_t seq = 0;
+  auto send = [&](MessageType type, Json fields) {
+    Message m{type, ++seq, std::move(fields), {}};
+    return *session.handle(m);
+  };
+  send(MessageType::Hello, {{"role", "fluid"}, {"dimension", 2}, {"solver_name", "t"}, {"solver_version", "0"}});
+  EXPECT_EQ(send(MessageType::Restore, {{"step", 40}, {"path", "/tmp/r.ckp"}}).type, MessageType::Ok);
+  ASSERT_EQ(solver.restored.size(), 1u);
+  EXPECT_EQ(solver.restored[0].first, 40);
+  EXPECT_EQ(code(send(MessageType::BeginStep, {{"step", 40}, {"t", 0.04}, {"dt", 1e-3}})), errc::kOutOfOrder);
+  EXPECT_EQ(send(MessageType::BeginStep, {{"step", 41}, {"t", 0.04}, {"dt", 1e-3}}).type, MessageType::Ok);
+}
+
 }  // namespace
 }  // namespace pfsi::protocol
