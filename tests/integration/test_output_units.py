@@ -53,7 +53,7 @@ def solid_columns(structure):
 
 
 def coupling_columns():
-    return literals("coupler/Coupler.cpp", '"/history_coupling.csv"', "});")[1:]
+    return literals("coupler/Coupler.cpp", '"/history_coupling.csv"', "},")[1:]
 
 
 def shipped_columns():
