@@ -26,7 +26,14 @@ from pathlib import Path
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-import launcher  # noqa: E402
+from pfsi_launcher.base import (BadInput, EXIT_BAD_INPUT, EXIT_START_FAILED, ROOT, STATUS_OF_EXIT, bad,  # noqa: E402
+                                read_json, write_json)
+from pfsi_launcher.outputs import build_summary, clear_previous, join_histories, judge_end, report  # noqa: E402
+from pfsi_launcher.plan import compare_interfaces, plan_processes, run_check  # noqa: E402
+from pfsi_launcher.run_folder import iso_time  # noqa: E402
+from pfsi_launcher.scene import compute_effects, load_scene, validate_top_level  # noqa: E402
+from pfsi_launcher.scene_schema import SchemaError, validate as validate_schema  # noqa: E402
+from pfsi_launcher.supervise import Runner, bind_address, free_port  # noqa: E402
 from pfsi_launcher.run_folder import write_secret  # noqa: E402
 
 ROLES = ("fluid", "structure", "coupler")
@@ -82,7 +89,7 @@ def task(role, out_dir):
     try:
         if role != "coupler":
             address = node_address(plan["bind_address"])
-            endpoint = f"tcp://{address}:{launcher.free_port(address)}"
+            endpoint = f"tcp://{address}:{free_port(address)}"
             command += ["--serve", endpoint]
             write_atomic(out_dir / f"endpoints_{role}.json", {"endpoint": endpoint, "host": record["host"]})
         else:
@@ -93,19 +100,19 @@ def task(role, out_dir):
     except (OSError, TimeoutError) as error:
         with open(log_path, "w") as log:
             log.write(f"pfsi: {role} task: {error}\n")
-        record["exit_code"] = launcher.EXIT_START_FAILED
+        record["exit_code"] = EXIT_START_FAILED
         record["start_error"] = f"could not be started: {error}"
         write_atomic(out_dir / f"task_{role}.json", record)
-        return launcher.EXIT_START_FAILED
+        return EXIT_START_FAILED
     with open(log_path, "w") as log:
         log.write("$ " + " ".join(command) + "\n")
         log.flush()
         try:
-            code = subprocess.run(command, cwd=str(launcher.ROOT), stdin=subprocess.DEVNULL, stdout=log,
+            code = subprocess.run(command, cwd=str(ROOT), stdin=subprocess.DEVNULL, stdout=log,
                                   stderr=subprocess.STDOUT).returncode
         except OSError as error:
             record["start_error"] = f"could not be started: {error.strerror or error}"
-            code = launcher.EXIT_START_FAILED
+            code = EXIT_START_FAILED
     record["exit_code"] = code
     write_atomic(out_dir / f"task_{role}.json", record)
     return code
@@ -114,27 +121,27 @@ def task(role, out_dir):
 def collect(scene, scene_path, out_dir, processes, t_end, base, started):
     """summary.json, history.csv and the case report from the tasks' records, judged as the launcher does."""
     for process in processes:
-        record = launcher.read_json(out_dir / f"task_{process.role}.json") or {}
+        record = read_json(out_dir / f"task_{process.role}.json") or {}
         code = record.get("exit_code")
         process.exit_code = code if isinstance(code, int) else -9   # no record: the task was killed
         process.start_error = record.get("start_error")
         if not record:
             process.stop_reason = "its Slurm task left no task record (killed or its node failed)"
-    runner = launcher.Runner(processes, None, "tcp")
-    code, message, lost = launcher.judge_end(runner.outcome(), processes, out_dir, t_end)
+    runner = Runner(processes, None, "tcp")
+    code, message, lost = judge_end(runner.outcome(), processes, out_dir, t_end)
     components = [p.component for p in sorted(processes, key=lambda p: p.role != "coupler")]
-    history = launcher.join_histories(out_dir, components, t_end)
-    base.update({"status": launcher.STATUS_OF_EXIT.get(code, "interrupted"), "exit_code": code, "message": message,
+    history = join_histories(out_dir, components, t_end)
+    base.update({"status": STATUS_OF_EXIT.get(code, "interrupted"), "exit_code": code, "message": message,
                  "processes": [p.name for p in processes], "wall_time_s": time.monotonic() - started,
                  "exit_codes": {p.name: p.exit_code for p in processes},
                  "slurm_job_id": os.environ.get("SLURM_JOB_ID"),
-                 "hosts": {p.name: (launcher.read_json(out_dir / f"task_{p.role}.json") or {}).get("host")
+                 "hosts": {p.name: (read_json(out_dir / f"task_{p.role}.json") or {}).get("host")
                            for p in processes}})
     if lost:
         base["lost_participant"] = lost
-    launcher.write_json(out_dir / "summary.json", launcher.build_summary(base, out_dir, processes, history))
+    write_json(out_dir / "summary.json", build_summary(base, out_dir, processes, history))
     if history:
-        launcher.report(scene, scene_path, out_dir, True)
+        report(scene, scene_path, out_dir, True)
     return code, message
 
 
@@ -142,21 +149,21 @@ def run(args):
     started = time.monotonic()
     scene_path = Path(args.scene).resolve()
     out_dir = Path(args.out).resolve()
-    bin_dir = Path(args.bin_dir or os.environ.get("PFSI_BIN_DIR") or launcher.ROOT / "build" / "bin").resolve()
+    bin_dir = Path(args.bin_dir or os.environ.get("PFSI_BIN_DIR") or ROOT / "build" / "bin").resolve()
     if args.bind_address != "auto":
-        launcher.bind_address(args.bind_address)   # argparse.ArgumentTypeError names it (caught in main)
-    scene = launcher.load_scene(scene_path, False)
-    name, timing = launcher.validate_top_level(scene)
-    launcher.validate_schema(scene)
-    processes = launcher.plan_processes(scene, bin_dir)
+        bind_address(args.bind_address)   # argparse.ArgumentTypeError names it (caught in main)
+    scene = load_scene(scene_path, False)
+    name, timing = validate_top_level(scene)
+    validate_schema(scene)
+    processes = plan_processes(scene, bin_dir)
     if [p.role for p in processes] != ["fluid", "structure", "coupler"]:
-        launcher.bad("scene", "slurm_coupled runs coupled scenes (a fluid, a structure and the coupler); "
+        bad("scene", "slurm_coupled runs coupled scenes (a fluid, a structure and the coupler); "
                               "run a standalone scene with tools/launcher.py")
     for process in processes:
-        launcher.run_check(process, scene_path)
-    launcher.compare_interfaces(scene, processes)
+        run_check(process, scene_path)
+    compare_interfaces(scene, processes)
     out_dir.mkdir(parents=True, exist_ok=True)
-    launcher.clear_previous(out_dir, [p.component for p in processes])
+    clear_previous(out_dir, [p.component for p in processes])
     for stale in ["endpoints.json", "plan.json"] + [f"endpoints_{r}.json" for r in ROLES] + \
                  [f"task_{r}.json" for r in ROLES]:
         (out_dir / stale).unlink(missing_ok=True)
@@ -177,8 +184,8 @@ def run(args):
     with open(out_dir / "multi-prog.conf", "w") as f:
         for index, role in enumerate(ROLES):
             f.write(f"{index} /usr/bin/python3 {me} task {role} {out_dir}\n")
-    base = {"scene": name, "scene_file": str(scene_path), "effects": launcher.compute_effects(scene),
-            "output_dir": str(out_dir), "launcher_pid": os.getpid(), "started_at": launcher.iso_time(time.time()),
+    base = {"scene": name, "scene_file": str(scene_path), "effects": compute_effects(scene),
+            "output_dir": str(out_dir), "launcher_pid": os.getpid(), "started_at": iso_time(time.time()),
             "executor": "slurm_coupled"}
     command = ["srun", "--ntasks=3", "--kill-on-bad-exit=1", "--multi-prog", str(out_dir / "multi-prog.conf")]
     command += args.srun_option
@@ -220,15 +227,15 @@ def main(argv):
         return task(args.role, Path(args.out))
     try:
         return run(args)
-    except launcher.BadInput as error:
+    except BadInput as error:
         sys.stderr.write(f"pfsi: bad input: {error}\n")
-        return launcher.EXIT_BAD_INPUT
-    except launcher.SchemaError as error:
+        return EXIT_BAD_INPUT
+    except SchemaError as error:
         sys.stderr.write(f"pfsi: bad input: {error}\n")
-        return launcher.EXIT_BAD_INPUT
+        return EXIT_BAD_INPUT
     except argparse.ArgumentTypeError as error:
         sys.stderr.write(f"pfsi: bad input: --bind-address: {error}\n")
-        return launcher.EXIT_BAD_INPUT
+        return EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":

@@ -12,7 +12,6 @@ PFSI_FUZZ_SECONDS (default 20) sets the run time, PFSI_FUZZ_SEED the random seed
 replayed); PFSI_FUZZ_COVERAGE=1 also counts the distinct lines of tools/ executed (slower; docs/launcher.md
 reports a 10-minute run)."""
 
-import importlib.util
 import json
 import os
 import random
@@ -25,10 +24,9 @@ from pathlib import Path
 import pfsi_testing as t
 
 sys.path.insert(0, str(t.ROOT / "tools"))
-spec = importlib.util.spec_from_file_location("pfsi_launcher_main", t.ROOT / "tools" / "launcher.py")
-launcher = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(launcher)
 from pfsi_launcher import scene_text  # noqa: E402  (after the path insert)
+from pfsi_launcher.base import BadInput  # noqa: E402
+from pfsi_launcher.scene import compute_effects, validate_top_level  # noqa: E402
 
 MAX_INPUT = 1 << 20
 TOKENS = ["NaN", "Infinity", "-Infinity", "1e999", "-1e999", "1" * 400, "-0", "1e-400", "[" * 70, "{\"a\":" * 70,
@@ -99,8 +97,8 @@ def mutate(text, corpus, rng):
 def read_like_the_launcher(text):
     """The launcher's checks of a scene text, in its order; returns normally or raises a refusal."""
     scene = scene_text.parse_scene_text(text, "fuzz.json")
-    launcher.validate_top_level(scene)
-    launcher.compute_effects(scene)
+    validate_top_level(scene)
+    compute_effects(scene)
 
 
 class LineCounter:
@@ -138,7 +136,7 @@ class LauncherSceneFuzz(unittest.TestCase):
                     read_like_the_launcher(text)
                     if len(corpus) < 2000 and len(text) < 65536 and rng.random() < 0.02:
                         corpus.append(text)   # an accepted mutant becomes a seed
-                except (launcher.BadInput, scene_text.SceneTextError) as error:
+                except (BadInput, scene_text.SceneTextError) as error:
                     refused += 1
                     if not str(error).split(":", 1)[0].strip():
                         findings.append((text, "a refusal that names no field: " + str(error)[:200]))

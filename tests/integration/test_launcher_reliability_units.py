@@ -16,7 +16,13 @@ from pathlib import Path
 from pfsi_testing import ROOT, fresh_dir
 
 sys.path.insert(0, str(ROOT / "tools"))
-import launcher  # noqa: E402
+from pfsi_launcher.base import BadInput  # noqa: E402
+from pfsi_launcher import cli  # noqa: E402
+from pfsi_launcher.cli import Launch, parse_arguments  # noqa: E402
+from pfsi_launcher.outputs import judge_end  # noqa: E402
+from pfsi_launcher.plan import Process, check_command, check_memory, custom_command, describe_estimates, memory_available  # noqa: E402
+from pfsi_launcher.scene import compute_effects, load_scene, validate_top_level  # noqa: E402
+from pfsi_launcher.supervise import Runner  # noqa: E402
 from pfsi_launcher import run_folder, scene_text  # noqa: E402
 from pfsi_launcher.scene_text import SceneTextError  # noqa: E402
 
@@ -83,22 +89,22 @@ class SceneLimits(unittest.TestCase):
         folder = fresh_dir("reliability_units/deep")
         path = folder / "deep.json"
         path.write_text('{"name": "d", "x": ' + nested(100000) + "}")
-        with self.assertRaises(launcher.BadInput) as raised:
-            launcher.load_scene(path, False)
+        with self.assertRaises(BadInput) as raised:
+            load_scene(path, False)
         self.assertIn("scene: nesting depth exceeds 64", str(raised.exception))
 
     def test_a_recursion_error_while_reading_the_scene_is_bad_input_not_a_traceback(self):
         folder = fresh_dir("reliability_units/recursion")
         scene = folder / "s.json"
         scene.write_text(json.dumps({"name": "r", "time": {"end": 1.0, "dt": 0.1}, "fluid": {}}))
-        original = launcher.compute_effects
+        original = cli.compute_effects
 
         def recurse(_scene):
             raise RecursionError("maximum recursion depth exceeded")
-        launcher.compute_effects = recurse
-        self.addCleanup(setattr, launcher, "compute_effects", original)
-        args = launcher.parse_arguments([str(scene), "--out", str(folder / "out"), "--bin-dir", str(folder)])
-        launch = launcher.Launch(args)
+        cli.compute_effects = recurse   # what the run calls (pfsi_launcher.cli imports it)
+        self.addCleanup(setattr, cli, "compute_effects", original)
+        args = parse_arguments([str(scene), "--out", str(folder / "out"), "--bin-dir", str(folder)])
+        launch = Launch(args)
         try:
             self.assertEqual(launch.run(), 2)
         finally:
@@ -121,17 +127,17 @@ class Names(unittest.TestCase):
 
     def test_the_scene_name_and_a_custom_solver_name_are_checked(self):
         content = {"name": "..", "time": {"end": 1.0, "dt": 0.1}, "fluid": {}}
-        with self.assertRaises(launcher.BadInput) as raised:
-            launcher.validate_top_level(content)
+        with self.assertRaises(BadInput) as raised:
+            validate_top_level(content)
         self.assertIn('name: expected 1 to 128 characters', str(raised.exception))
-        with self.assertRaises(launcher.BadInput) as raised:
-            launcher.custom_command({"command": ["/bin/true"], "name": "ok\n"}, "structure.solver")
+        with self.assertRaises(BadInput) as raised:
+            custom_command({"command": ["/bin/true"], "name": "ok\n"}, "structure.solver")
         self.assertIn("structure.solver.name: expected 1 to 128", str(raised.exception))
 
 
 def ended(name: str, role: str, code: int | None, by_us: bool = False, reason: str | None = None,
-          component: str | None = None) -> "launcher.Process":
-    process = launcher.Process(name, role, component or {"coupler": "coupling", "structure": "solid"}.get(role, role),
+          component: str | None = None) -> "Process":
+    process = Process(name, role, component or {"coupler": "coupling", "structure": "solid"}.get(role, role),
                                [name])
     process.exit_code, process.signaled_by_us, process.stop_reason = code, by_us, reason
     return process
@@ -153,8 +159,8 @@ class JudgeEnd(unittest.TestCase):
                 ended("coupler", "coupler", coupler_code, by_us, reason)]
 
     def judge(self, processes, out, t_end=1.0):
-        runner = launcher.Runner(processes, progress=None)
-        return launcher.judge_end(runner.outcome(), processes, out, t_end)
+        runner = Runner(processes, progress=None)
+        return judge_end(runner.outcome(), processes, out, t_end)
 
     def test_exit_0_with_an_ok_summary_and_the_history_at_time_end_is_ok(self):
         out = self.folder("ok", {"status": "ok"}, [0.5, 1.0 - 1e-12])
@@ -219,7 +225,7 @@ class StopReasons(unittest.TestCase):
         fluid = ended("mock_fluid", "fluid", 4)
         coupler = ended("coupler", "coupler", -15, True,
                         "did not exit within 5 s after mock_fluid exited with code 4")
-        runner = launcher.Runner([fluid, ended("mock_structure", "structure", -9, True, "x"), coupler], None)
+        runner = Runner([fluid, ended("mock_structure", "structure", -9, True, "x"), coupler], None)
         runner.first_failure = fluid
         code, message, lost = runner.outcome()
         self.assertEqual((code, lost), (4, "coupler"))
@@ -228,7 +234,7 @@ class StopReasons(unittest.TestCase):
 
     def test_the_waiting_reason_names_what_the_survivor_did_not_react_to(self):
         processes = self.processes = [ended("f", "fluid", 0), ended("s", "structure", 0), ended("c", "coupler", None)]
-        runner = launcher.Runner(processes, None)
+        runner = Runner(processes, None)
         self.assertEqual(runner.waiting_reason(10.0), "did not exit within 10 s after both participants exited")
         processes[1].exit_code = None
         self.assertEqual(runner.waiting_reason(10.0), "did not exit within 10 s after f exited")
@@ -258,12 +264,12 @@ class StartFailure(unittest.TestCase):
         not_executable = out / "solver"
         not_executable.write_text("#!/bin/sh\n")
         not_executable.chmod(0o644)
-        solver = launcher.Process("my_solid", "structure", "solid", [str(not_executable)])
+        solver = Process("my_solid", "structure", "solid", [str(not_executable)])
         quiet = Quiet()
-        runner = launcher.Runner([solver], quiet)
+        runner = Runner([solver], quiet)
         runner.start(Path("/nowhere/s.json"), out)
         runner.wait()
-        code, message, lost = launcher.judge_end(runner.outcome(), [solver], out, 1.0)
+        code, message, lost = judge_end(runner.outcome(), [solver], out, 1.0)
         self.assertEqual((code, lost), (4, "my_solid"))
         self.assertEqual(message, "participant 'my_solid' lost: could not be started: Permission denied; "
                                   "summary_solid.json was not written")
@@ -349,41 +355,41 @@ class SocketFolders(unittest.TestCase):
 
 
 class Estimates(unittest.TestCase):
-    def process(self, name: str, estimate) -> "launcher.Process":
-        process = launcher.Process(name, "fluid", "fluid", [name])
+    def process(self, name: str, estimate) -> "Process":
+        process = Process(name, "fluid", "fluid", [name])
         process.estimate = estimate
         return process
 
     def test_the_memory_estimates_are_summed_against_the_available_memory(self):
         processes = [self.process("fluid_pfem", {"memory_bytes": 6 * 2 ** 30, "steps": 4000}),
                      self.process("solid_fem", {"memory_bytes": 5 * 2 ** 30}), self.process("my_solid", None)]
-        launcher.check_memory(processes, False, 12 * 2 ** 30)
-        with self.assertRaises(launcher.BadInput) as raised:
-            launcher.check_memory(processes, False, 10 * 2 ** 30)
+        check_memory(processes, False, 12 * 2 ** 30)
+        with self.assertRaises(BadInput) as raised:
+            check_memory(processes, False, 10 * 2 ** 30)
         self.assertIn("estimate: the run needs about 11 GiB of memory by the solvers' estimates (fluid_pfem 6 GiB, "
                       "solid_fem 5 GiB), more than the 10 GiB this machine has available (MemAvailable in "
                       "/proc/meminfo)", str(raised.exception))
-        launcher.check_memory(processes, True, 10 * 2 ** 30)   # --force
-        launcher.check_memory([self.process("custom", None)], False, 1)   # no estimate: nothing to compare
-        self.assertEqual(launcher.describe_estimates(processes), "fluid_pfem 6 GiB, 4000 steps; solid_fem 5 GiB")
+        check_memory(processes, True, 10 * 2 ** 30)   # --force
+        check_memory([self.process("custom", None)], False, 1)   # no estimate: nothing to compare
+        self.assertEqual(describe_estimates(processes), "fluid_pfem 6 GiB, 4000 steps; solid_fem 5 GiB")
 
     def test_mem_available_is_read_from_meminfo(self):
         meminfo = fresh_dir("reliability_units/meminfo") / "meminfo"
         meminfo.write_text("MemTotal:       24000000 kB\nMemFree: 100 kB\nMemAvailable:   20000000 kB\n")
-        self.assertEqual(launcher.memory_available(meminfo), 20000000 * 1024)
-        self.assertIsNone(launcher.memory_available(meminfo.parent / "missing"))
-        self.assertIsInstance(launcher.memory_available(), int)
+        self.assertEqual(memory_available(meminfo), 20000000 * 1024)
+        self.assertIsNone(memory_available(meminfo.parent / "missing"))
+        self.assertIsInstance(memory_available(), int)
 
 
 class CommandLines(unittest.TestCase):
     def test_force_goes_to_built_in_executables_only_and_the_secret_path_to_every_coupled_process(self):
-        fluid = launcher.Process("mock_fluid", "fluid", "fluid", ["/bin/mock_fluid"], builtin=True)
-        custom = launcher.Process("my_structure", "structure", "solid", ["/usr/bin/python3", "my.py"])
-        coupler = launcher.Process("coupler", "coupler", "coupling", ["/bin/coupler"], builtin=True)
+        fluid = Process("mock_fluid", "fluid", "fluid", ["/bin/mock_fluid"], builtin=True)
+        custom = Process("my_structure", "structure", "solid", ["/usr/bin/python3", "my.py"])
+        coupler = Process("coupler", "coupler", "coupling", ["/bin/coupler"], builtin=True)
         scene = Path("/s.json")
-        self.assertEqual(launcher.check_command(fluid, scene, True)[-2:], ["--check", "--force"])
-        self.assertEqual(launcher.check_command(custom, scene, True)[-1], "--check")
-        runner = launcher.Runner([fluid, custom, coupler], None)
+        self.assertEqual(check_command(fluid, scene, True)[-2:], ["--check", "--force"])
+        self.assertEqual(check_command(custom, scene, True)[-1], "--check")
+        runner = Runner([fluid, custom, coupler], None)
         runner.secret_file = Path("/tmp/pfsi-x/secret")
         fluid.endpoint, custom.endpoint = "ipc:///tmp/pfsi-x/fluid.sock", "ipc:///tmp/pfsi-x/structure.sock"
         commands = [runner.command_of(p, scene, Path("/o"), True) for p in (fluid, custom, coupler)]

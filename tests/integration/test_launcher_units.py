@@ -6,29 +6,33 @@ import unittest
 from pfsi_testing import ROOT, fresh_dir, read_rows, scene
 
 sys.path.insert(0, str(ROOT / "tools"))
-import launcher  # noqa: E402
+from pfsi_launcher.base import BadInput  # noqa: E402
+from pfsi_launcher.outputs import join_histories  # noqa: E402
+from pfsi_launcher.plan import Process  # noqa: E402
+from pfsi_launcher.scene import compute_effects  # noqa: E402
+from pfsi_launcher.supervise import Progress, Runner, duration  # noqa: E402
 
 
 class Effects(unittest.TestCase):
     def test_effects_follow_content_and_overrides(self):
         content = scene(fluid={"gravity": [0.0, -9.81], "viscosity": 0.0})
-        self.assertEqual(launcher.compute_effects(content), ["gravity", "deformable_structure"])
+        self.assertEqual(compute_effects(content), ["gravity", "deformable_structure"])
         content["effects"] = {"gravity": False}
-        self.assertEqual(launcher.compute_effects(content), ["deformable_structure"])
+        self.assertEqual(compute_effects(content), ["deformable_structure"])
         content["structure"]["materials"] = [{"type": "j2", "yield_stress": 2.5e8}]
         content["fluid"]["bodies"] = [{"viscosity": 1e-3}]
         content["fluid"]["surface_pressure"] = 1e5
-        self.assertEqual(launcher.compute_effects(content),
+        self.assertEqual(compute_effects(content),
                          ["viscosity", "surface_pressure", "deformable_structure", "plasticity"])
 
     def test_forcing_on_an_effect_the_scene_lacks_is_refused(self):
         content = scene(structure=None, coupling=None, effects={"deformable_structure": True})
-        with self.assertRaises(launcher.BadInput) as raised:
-            launcher.compute_effects(content)
+        with self.assertRaises(BadInput) as raised:
+            compute_effects(content)
         self.assertIn("effects.deformable_structure", str(raised.exception))
         content = scene(effects={"gravity": "yes"})
-        with self.assertRaises(launcher.BadInput) as raised:
-            launcher.compute_effects(content)
+        with self.assertRaises(BadInput) as raised:
+            compute_effects(content)
         self.assertIn("effects.gravity: expected true or false", str(raised.exception))
 
 
@@ -40,7 +44,7 @@ class HistoryJoin(unittest.TestCase):
         (out / "history_fluid.csv").write_text("time,dt,iterations,force\n0.1,0.1,7,-1\n0.2,0.1,8,-2\n0.3,0.1,9,-3\n")
         # the structure missed step 2 and its last row was cut by a kill
         (out / "history_solid.csv").write_text("time,d\n0.1,0.5\n0.3,0.7\n0.4\n")
-        joined = launcher.join_histories(out, ["coupling", "fluid", "solid"], 1.0)
+        joined = join_histories(out, ["coupling", "fluid", "solid"], 1.0)
         self.assertEqual(joined["header"], ["time", "step", "dt", "coupling_iterations", "fluid_iterations",
                                             "force", "d"])
         self.assertEqual(joined["steps"], 3)
@@ -53,22 +57,22 @@ class HistoryJoin(unittest.TestCase):
     def test_an_initial_row_at_time_zero_is_not_a_step(self):
         out = fresh_dir("units/initial_row")
         (out / "history_solid.csv").write_text("time,dt,u\n0,0,0\n0.5,0.5,1\n1,0.5,2\n")
-        joined = launcher.join_histories(out, ["solid"], 1.0)
+        joined = join_histories(out, ["solid"], 1.0)
         self.assertEqual((joined["steps"], joined["simulated_time_s"]), (2, 1.0))
 
     def test_no_history_gives_none(self):
-        self.assertIsNone(launcher.join_histories(fresh_dir("units/empty"), ["fluid"], 1.0))
+        self.assertIsNone(join_histories(fresh_dir("units/empty"), ["fluid"], 1.0))
 
 
 def finished(name, role, exit_code, by_us=False):
-    process = launcher.Process(name, role, role, [name])
+    process = Process(name, role, role, [name])
     process.exit_code, process.signaled_by_us = exit_code, by_us
     return process
 
 
 class Outcome(unittest.TestCase):
     def outcome(self, processes, first=None, reports=()):
-        runner = launcher.Runner(processes, progress=None)
+        runner = Runner(processes, progress=None)
         runner.first_failure = first
         runner.lost_reports = list(reports)
         return runner.outcome()
@@ -112,7 +116,7 @@ class Outcome(unittest.TestCase):
 
 class ProgressLine(unittest.TestCase):
     def test_progress_shows_time_fraction_step_iterations_dt_and_eta(self):
-        progress = launcher.Progress(t_end=2.0, interval=10.0)
+        progress = Progress(t_end=2.0, interval=10.0)
         progress.start -= 10.0   # 10 s of wall time for a quarter of the simulated time -> 30 s to go
         progress.update({"t": 0.5, "t_end": 2.0, "step": 50, "dt": 0.01, "iterations": 4})
         text = progress.text()
@@ -120,7 +124,7 @@ class ProgressLine(unittest.TestCase):
             self.assertIn(part, text)
 
     def test_durations_read_well(self):
-        self.assertEqual([launcher.duration(s) for s in (42, 200, 7500)], ["42 s", "3 min 20 s", "2 h 05 min"])
+        self.assertEqual([duration(s) for s in (42, 200, 7500)], ["42 s", "3 min 20 s", "2 h 05 min"])
 
 
 class EndedPopen:
@@ -141,10 +145,10 @@ class Messages:
 
 class Poll(unittest.TestCase):
     def test_a_signal_death_seen_with_other_ends_in_one_poll_is_the_first_failure_and_all_are_named(self):
-        fluid, coupler = (launcher.Process(n, r, r, [n]) for n, r in (("mock_fluid", "fluid"), ("coupler", "coupler")))
+        fluid, coupler = (Process(n, r, r, [n]) for n, r in (("mock_fluid", "fluid"), ("coupler", "coupler")))
         fluid.popen, coupler.popen = EndedPopen(4), EndedPopen(-9)
         messages = Messages()
-        runner = launcher.Runner([fluid, coupler], messages)
+        runner = Runner([fluid, coupler], messages)
         runner.poll()
         self.assertIs(runner.first_failure, coupler)
         self.assertEqual(messages.lines, ["pfsi: coupler killed by SIGKILL; stopping the others",

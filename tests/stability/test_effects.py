@@ -14,7 +14,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tools"))
-import launcher  # noqa: E402
+from pfsi_launcher.base import BadInput  # noqa: E402
+from pfsi_launcher.scene import compute_effects  # noqa: E402
 import stability_report  # noqa: E402
 
 OUT_ROOT = Path(os.environ.get("PFSI_TEST_OUT") or Path(tempfile.gettempdir()) / "pfsi_stability") / "effects"
@@ -160,8 +161,8 @@ class ContradictoryEffects(unittest.TestCase):
     def test_deformable_structure_off_with_a_structure_is_bad_input(self):
         content = self.panel()
         content["effects"] = {"deformable_structure": False}
-        with self.assertRaises(launcher.BadInput) as raised:
-            launcher.compute_effects(content)
+        with self.assertRaises(BadInput) as raised:
+            compute_effects(content)
         self.assertIn("effects.deformable_structure: switched off", str(raised.exception))
 
     def test_an_unknown_or_non_boolean_effect_is_bad_input(self):
@@ -169,15 +170,15 @@ class ContradictoryEffects(unittest.TestCase):
                                ({"gravity": 0}, "effects.gravity")):
             content = self.panel()
             content["effects"] = effects
-            with self.assertRaises(launcher.BadInput) as raised:
-                launcher.compute_effects(content)
+            with self.assertRaises(BadInput) as raised:
+                compute_effects(content)
             self.assertTrue(str(raised.exception).startswith(field), str(raised.exception))
 
     def test_an_elastic_material_is_no_plasticity(self):
         content = self.panel()
-        self.assertIn("plasticity", launcher.compute_effects(content))
+        self.assertIn("plasticity", compute_effects(content))
         content["structure"]["material"] = {"type": "neo_hookean", "E": 69e9, "nu": 0.3, "density": 2700}
-        self.assertNotIn("plasticity", launcher.compute_effects(content))
+        self.assertNotIn("plasticity", compute_effects(content))
 
 
 if __name__ == "__main__":

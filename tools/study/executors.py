@@ -61,13 +61,11 @@ def validateArguments(args):
                                  "set SLURM_CONF if the cluster's slurm.conf is not in /etc/slurm)")
 
 
-def launcherModule():
-    """tools/launcher.py as a module (its scene checks are reused, never copied)."""
+def launcherChecks():
+    """The launcher's own checks (pfsi_launcher: reused, never copied), once tools/ is on sys.path."""
     tools = os.path.join(REPO, "tools")
     if tools not in sys.path:
         sys.path.insert(0, tools)
-    import launcher
-    return launcher
 
 
 def binDirOf(binDir):
@@ -78,21 +76,24 @@ def binDirOf(binDir):
 def checkScene(sceneFile, binDir, what):
     """The launcher's checks before any run starts: the top level, the scene's JSON Schema, the processes planned,
     each one's --check and the interface sizes. StudyError naming `what` (e.g. the --set values of the case) and the launcher's message."""
-    launcher = launcherModule()
+    launcherChecks()
+    from pfsi_launcher.base import BadInput
+    from pfsi_launcher.plan import compare_interfaces, plan_processes, run_check
+    from pfsi_launcher.scene import load_scene, validate_top_level
+    from pfsi_launcher.scene_schema import SchemaError, validate as validate_schema
     try:
-        scene = launcher.load_scene(Path(sceneFile), False)
-        launcher.validate_top_level(scene)
-        schema = getattr(launcher, "validate_schema", None)   # the launcher's JSON Schema check, when it has one
-        if schema is not None and os.environ.get("PFSI_SCENE_SCHEMA") != "off":
+        scene = load_scene(Path(sceneFile), False)
+        validate_top_level(scene)
+        if os.environ.get("PFSI_SCENE_SCHEMA") != "off":   # the launcher's JSON Schema check
             try:
-                schema(scene)
-            except launcher.SchemaError as error:
-                raise launcher.BadInput(str(error)) from None
-        processes = launcher.plan_processes(scene, Path(binDir))
+                validate_schema(scene)
+            except SchemaError as error:
+                raise BadInput(str(error)) from None
+        processes = plan_processes(scene, Path(binDir))
         for process in processes:
-            launcher.run_check(process, Path(sceneFile))
-        launcher.compare_interfaces(scene, processes)
-    except launcher.BadInput as error:
+            run_check(process, Path(sceneFile))
+        compare_interfaces(scene, processes)
+    except BadInput as error:
         raise StudyError(f"{what}: the launcher's check refused the scene: {error}")
 
 
