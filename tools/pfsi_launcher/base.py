@@ -7,7 +7,7 @@ import json
 import os
 import re
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 from pfsi_launcher.scene_text import load_json_text
 
@@ -36,7 +36,7 @@ class BadInput(Exception):
     """A user error; the message starts with the field it names ("time.end: ...")."""
 
 
-def bad(field, message):
+def bad(field: str, message: str) -> NoReturn:
     raise BadInput(f"{field}: {message}")
 
 
@@ -49,7 +49,7 @@ def read_json(path: Path) -> dict[str, Any] | None:
     return value if isinstance(value, dict) else None
 
 
-def write_json(path, value):
+def write_json(path: Path, value: Any) -> None:
     tmp = path.with_suffix(".json.tmp")
     with open(tmp, "w", encoding="utf-8") as f:
         json.dump(value, f, indent=2)

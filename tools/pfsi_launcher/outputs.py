@@ -96,7 +96,7 @@ def judge_end(outcome: tuple[int, str, str | None], processes: list[Process], ou
 SHARED_COLUMNS = ("time", "step", "dt")
 
 
-def read_csv(path):
+def read_csv(path: Path) -> tuple[list[str], list[list[str]]] | None:
     if not path.is_file():
         return None
     with open(path, newline="", encoding="utf-8") as f:
@@ -107,7 +107,7 @@ def read_csv(path):
     return header, [r for r in body if len(r) == len(header)]   # a row cut by a kill is dropped
 
 
-def join_histories(out_dir, components, t_end):
+def join_histories(out_dir: Path, components: list[str], t_end: float) -> dict[str, Any] | None:
     """history.csv: the components' rows joined per accepted step. The first component (coupling when coupled)
     defines the steps; others are matched on `time` (within 1e-9 t_end) or by row order without a time column.
     time/step/dt are kept once; other repeated names are prefixed with the component ("fluid_iterations")."""
@@ -163,13 +163,13 @@ def join_histories(out_dir, components, t_end):
             "coupling_iterations": coupling_iterations(tables)}
 
 
-def write_units(path, header):
+def write_units(path: Path, header: list[str]) -> None:
     """history_units.json beside a history CSV: {column: SI unit} in the header's order ("1" dimensionless, "?"
     undeclared; the table is tools/pfsi_launcher/units.py)."""
     path.write_text(json.dumps(units_of(header), indent=1) + "\n", encoding="utf-8")
 
 
-def coupling_iterations(tables):
+def coupling_iterations(tables: list[Any]) -> list[float] | None:
     for component, (header, rows) in tables:
         if component == "coupling" and "iterations" in header:
             column = header.index("iterations")
@@ -177,7 +177,8 @@ def coupling_iterations(tables):
     return None
 
 
-def build_summary(base, out_dir, processes, history):
+def build_summary(base: dict[str, Any], out_dir: Path, processes: list[Process],
+                  history: dict[str, Any] | None) -> dict[str, Any]:
     """summary.json (docs/launcher.md): the launcher's fields + every component's metrics and the coupling stats."""
     summary = dict(base)
     summary["steps"] = history["steps"] if history else 0
@@ -217,7 +218,7 @@ def build_summary(base, out_dir, processes, history):
     return summary
 
 
-def merge_dt_cuts(out_dir, processes):
+def merge_dt_cuts(out_dir: Path, processes: list[Process]) -> list[dict[str, Any]]:
     """Every dt cut of the run, by time: a standalone solver's own (summary_fluid.json `dt_cuts`: rejected attempts
     and CFL reductions; summary_solid.json `dt_cuts`) and the coupler's (its `coupling.dt_cuts`: who failed and
     why; the participants list none of their own in a coupled run). Each entry: time, dt_before,
@@ -247,12 +248,12 @@ def merge_dt_cuts(out_dir, processes):
     return cuts
 
 
-def print_conservation(budgets):
+def print_conservation(budgets: dict[str, Any] | None) -> None:
     """The fluid's raw budgets (summary.json metrics.conservation, docs/fluid.md "Budgets") on one line."""
     if not isinstance(budgets, dict):
         return
 
-    def percent(key, sign=""):
+    def percent(key: str, sign: str = "") -> str:
         value = budgets.get(key)
         return f"{100 * value:{sign}.3g} %" if is_number(value) else "?"
 
@@ -263,12 +264,12 @@ def print_conservation(budgets):
                      f"particles through walls {through if is_number(through) else '?'}\n")
 
 
-def print_dt_cuts(cuts, limit=20):
+def print_dt_cuts(cuts: list[dict[str, Any]], limit: int = 20) -> None:
     """One line per dt cut (time, dt before -> after, process, reason), the first `limit` of them."""
     if not cuts:
         return
 
-    def number(value, digits):
+    def number(value: Any, digits: int) -> str:
         return f"{value:.{digits}g}" if is_number(value) else "?"
 
     sys.stderr.write(f"pfsi: {len(cuts)} dt cut(s):\n")
@@ -329,7 +330,7 @@ def report(scene: dict[str, Any], scene_path: Path, out_dir: Path, coupled: bool
                          "fine\n")
 
 
-def clear_for_restart(out_dir, components):
+def clear_for_restart(out_dir: Path, components: list[str]) -> None:
     """A restart keeps what the processes resume (history_<c>.csv, <c>.pvd, the frames, the checkpoints, the
     logs, appended to) and removes what the launcher rebuilds at the end (joined history, summaries, plots)."""
     names = ["history.csv", "history_units.json", "summary.json"]
@@ -343,7 +344,7 @@ def clear_for_restart(out_dir, components):
     (out_dir / "logs").mkdir(exist_ok=True)
 
 
-def clear_previous(out_dir, components):
+def clear_previous(out_dir: Path, components: list[str]) -> None:
     """Remove files a previous run of these components left, so that nothing stale is merged."""
     names = ["history.csv", "history_units.json", "summary.json"]
     for c in components:

@@ -10,6 +10,7 @@ import shutil
 import signal
 import subprocess
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -25,22 +26,26 @@ def signal_name(number: int) -> str:
         return f"signal {number}"
 
 
+@dataclass(eq=False)   # identity: two processes are never "equal"
 class Process:
     """One executable the launcher starts: name (logs, messages), role, output component, base command; `builtin`
-    for the repository's own executables (fluid_pfem, solid_fem, coupler, mock_*), which get --force."""
+    for the repository's own executables (fluid_pfem, solid_fem, coupler, mock_*), which get --force. The other
+    fields are filled in as the run goes."""
 
-    def __init__(self, name: str, role: str, component: str, command: list[str], builtin: bool = False) -> None:
-        self.name, self.role, self.component, self.command = name, role, component, command
-        self.builtin = builtin
-        self.popen = None
-        self.endpoint = None
-        self.interface_nodes = None
-        self.estimate: dict[str, Any] | None = None   # the --check reply's "estimate" object
-        self.exit_code = None
-        self.signaled_by_us = False
-        self.stop_reason: str | None = None   # why the launcher signalled it ("did not exit within 10 s after ...")
-        self.start_error: str | None = None   # "could not be started: ..." (exec failed)
-        self.log = None
+    name: str
+    role: str   # "fluid", "structure" or "coupler"
+    component: str   # the output files' component: fluid, solid, coupling
+    command: list[str]
+    builtin: bool = False
+    popen: subprocess.Popen | None = None
+    endpoint: str | None = None
+    interface_nodes: int | None = None
+    estimate: dict[str, Any] | None = None   # the --check reply's "estimate" object
+    exit_code: int | None = None
+    signaled_by_us: bool = False
+    stop_reason: str | None = None   # why the launcher signalled it ("did not exit within 10 s after ...")
+    start_error: str | None = None   # "could not be started: ..." (exec failed)
+    log: Any = None   # the open logs/<name>.log
 
     def describe_exit(self) -> str:
         """How it ended, for messages. A process the launcher stopped is described by why it was stopped (the
@@ -57,7 +62,7 @@ class Process:
         return f"exited with code {code}"
 
 
-def executable(bin_dir, name, field):
+def executable(bin_dir: Path, name: str, field: str) -> list[str]:
     path = bin_dir / name
     if not (path.is_file() and os.access(path, os.X_OK)):
         bad(field, f"the executable '{name}' is missing from {bin_dir}: build it with tools/build.sh "
@@ -65,7 +70,7 @@ def executable(bin_dir, name, field):
     return [str(path)]
 
 
-def custom_command(solver, field):
+def custom_command(solver: dict[str, Any], field: str) -> tuple[str, list[str]]:
     """The command of a {"command": [...], "name": ...} solver; relative paths are relative to the repository."""
     for key in solver:
         if key not in ("command", "name"):
@@ -86,7 +91,7 @@ def custom_command(solver, field):
     return name, command
 
 
-def participant(scene, role, bin_dir):
+def participant(scene: dict[str, Any], role: str, bin_dir: Path) -> Process:
     section = scene[role]
     field = f"{role}.solver"
     solver = section.get("solver", DEFAULT_SOLVER[role])
@@ -103,7 +108,7 @@ def participant(scene, role, bin_dir):
     bad(field, f"expected a solver name or {{\"command\": [...]}}, got {json.dumps(solver)}")
 
 
-def plan_processes(scene, bin_dir):
+def plan_processes(scene: dict[str, Any], bin_dir: Path) -> list[Process]:
     """Only fluid -> the fluid solver; only structure -> the structural solver; both -> both + coupler."""
     processes = [participant(scene, role, bin_dir) for role in ("fluid", "structure") if role in scene]
     if len(processes) == 2:
@@ -151,7 +156,7 @@ class ChildTimeout(Exception):
     pass
 
 
-def child_setup():
+def child_setup() -> None:
     """In the child before exec: die with the launcher even if it is killed by SIGKILL (PR_SET_PDEATHSIG)."""
     try:
         ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)
@@ -280,7 +285,7 @@ def check_memory(processes: list[Process], force: bool, available: int | None) -
                     "use a coarser scene or free memory, or pass --force to run anyway")
 
 
-def compare_interfaces(scene, processes):
+def compare_interfaces(scene: dict[str, Any], processes: list[Process]) -> None:
     """Matching meshes need equal interface node counts on both sides (when both checks report one)."""
     fluid = next((p for p in processes if p.role == "fluid"), None)
     structure = next((p for p in processes if p.role == "structure"), None)

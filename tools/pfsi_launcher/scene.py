@@ -53,11 +53,11 @@ def load_scene(path: Path, is_default: bool) -> Any:
         raise BadInput(str(error)) from None
 
 
-def is_number(value):
+def is_number(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
-def require_positive(section, key, field, required):
+def require_positive(section: dict[str, Any], key: str, field: str, required: bool) -> None:
     if key not in section:
         if required:
             bad(field, "is missing (required): expected a number > 0")
@@ -68,7 +68,7 @@ def require_positive(section, key, field, required):
     return value
 
 
-def validate_top_level(scene):
+def validate_top_level(scene: Any) -> tuple[str, dict[str, Any]]:
     """Checks what the launcher itself reads: keys, name, time, sections. Returns (name, time section)."""
     if not isinstance(scene, dict):
         bad("scene", f"the top level must be a JSON object, got {type(scene).__name__}")
@@ -109,7 +109,7 @@ def validate_top_level(scene):
     return name, timing
 
 
-def validate_report(scene):
+def validate_report(scene: dict[str, Any]) -> None:
     """The optional `report` block: case metrics computed by tools/coupled_report.py after the run."""
     report = scene.get("report")
     if report is None:
@@ -130,7 +130,7 @@ def validate_report(scene):
         bad("report.plot_column", "is missing: the history column to plot against report.reference")
 
 
-def nonzero(value):
+def nonzero(value: Any) -> bool:
     """True when a number, or any number inside a list/object, is non-zero."""
     if is_number(value):
         return value != 0
@@ -141,7 +141,7 @@ def nonzero(value):
     return False
 
 
-def find_values(node, key):
+def find_values(node: Any, key: str) -> list[Any]:
     """Every value stored under `key` anywhere inside a JSON tree."""
     if isinstance(node, dict):
         for k, v in node.items():
@@ -153,14 +153,14 @@ def find_values(node, key):
             yield from find_values(v, key)
 
 
-def has_plastic_material(structure):
+def has_plastic_material(structure: Any) -> bool:
     if any(is_number(v) and v > 0 for v in find_values(structure, "yield_stress")):
         return True
     kinds = list(find_values(structure, "type")) + list(find_values(structure, "model"))
     return any(isinstance(k, str) and ("plastic" in k.lower() or "j2" in k.lower()) for k in kinds)
 
 
-def effects_from_content(scene):
+def effects_from_content(scene: dict[str, Any]) -> list[str]:
     """Which effects the scene simulates before overrides (docs/scene.md "Effects")."""
     fluid, structure = scene.get("fluid"), scene.get("structure")
     bodies = [s for s in (fluid, structure) if s is not None]
@@ -173,7 +173,7 @@ def effects_from_content(scene):
     }
 
 
-def compute_effects(scene):
+def compute_effects(scene: dict[str, Any]) -> list[str]:
     """The list of effects on: content, then the `effects` overrides; unknown or impossible -> BadInput."""
     content = effects_from_content(scene)
     overrides = scene.get("effects", {})

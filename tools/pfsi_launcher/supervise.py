@@ -25,7 +25,7 @@ from pfsi_launcher.restart import CHECKPOINT_FOLDER
 from pfsi_launcher.run_folder import make_socket_dir, write_secret
 
 
-def free_port(address="127.0.0.1"):
+def free_port(address: str = "127.0.0.1") -> int:
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
         s.bind((address, 0))
         return s.getsockname()[1]
@@ -45,7 +45,7 @@ def bind_address(text: str) -> str:
 
 
 
-def duration(seconds):
+def duration(seconds: float) -> str:
     """'42 s', '3 min 20 s', '2 h 05 min'."""
     seconds = int(round(seconds))
     if seconds < 60:
@@ -58,7 +58,7 @@ def duration(seconds):
 class Progress:
     """PROGRESS lines -> one refreshing line on a tty, periodic lines otherwise."""
 
-    def __init__(self, t_end, interval):
+    def __init__(self, t_end: float, interval: float) -> None:
         self.t_end = t_end
         self.fields = None
         self.start = time.monotonic()
@@ -68,11 +68,11 @@ class Progress:
         self.lock = threading.Lock()
         self.line_open = False
 
-    def update(self, fields):
+    def update(self, fields: dict[str, Any]) -> None:
         with self.lock:
             self.fields = fields
 
-    def text(self):
+    def text(self) -> str:
         f = self.fields
         t = float(f.get("t", 0.0))
         t_end = float(f.get("t_end", self.t_end) or self.t_end)
@@ -86,7 +86,7 @@ class Progress:
         parts.append(f"ETA {duration(eta)}" if math.isfinite(eta) else "ETA ?")
         return "pfsi: " + "  ".join(parts)
 
-    def tick(self, force=False):
+    def tick(self, force: bool = False) -> None:
         now = time.monotonic()
         with self.lock:
             if self.fields is None or (not force and now - self.last_shown < self.interval):
@@ -99,7 +99,7 @@ class Progress:
                 sys.stderr.write(self.text() + "\n")
             sys.stderr.flush()
 
-    def message(self, text):
+    def message(self, text: str) -> None:
         """Print a line without breaking the refreshing progress line."""
         with self.lock:
             if self.line_open:
@@ -108,14 +108,15 @@ class Progress:
             sys.stderr.write(text + "\n")
             sys.stderr.flush()
 
-    def close(self):
+    def close(self) -> None:
         with self.lock:
             if self.line_open:
                 sys.stderr.write("\n")
                 self.line_open = False
 
 
-def pump(process, stream, is_stdout, progress, progress_source, lost_reports):
+def pump(process: Process, stream: Any, is_stdout: bool, progress: Any, progress_source: bool,
+         lost_reports: list[str]) -> None:
     """Copy a child's stream to its log; parse PROGRESS from stdout; echo error lines from stderr and collect
     the names of participants it reports lost."""
     for line in iter(stream.readline, ""):
@@ -137,7 +138,7 @@ def pump(process, stream, is_stdout, progress, progress_source, lost_reports):
     stream.close()
 
 
-def signal_group(process, sig):
+def signal_group(process: Process, sig: int) -> None:
     if process.popen is None:   # interrupted before it was started
         return
     try:
