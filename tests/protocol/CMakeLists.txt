@@ -19,7 +19,7 @@ pfsi_add_gtest(protocol_reliability_tests
 target_compile_definitions(protocol_reliability_tests PRIVATE
   PFSI_RIGID_PISTON="${PROJECT_SOURCE_DIR}/tools/participants/rigid_piston.py")
 
-# The Python participant library (tools/participants/pfsi_participant.py) against raw peers: unit.pfsi_participant.
+# The Python participant library (tools/participants/pfsi_participant/) against raw peers: unit.pfsi_participant.
 pfsi_add_python_tests(SCRIPTS pfsi_participant:unit LABELS "protocol;reliability" TIMEOUT 120)
 
 # Regenerates the committed seed corpus: protocol_fuzz_seeds tests/protocol/fuzz_corpus

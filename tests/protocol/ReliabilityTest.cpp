@@ -375,7 +375,7 @@ TEST(Authentication, TheCouplerRefusesAWelcomeThatDoesNotAuthenticate) {
             static_cast<int>(ExitCode::ParticipantLost));  // its coupler went away after the WELCOME
 }
 
-// The Python participant library (tools/participants/pfsi_participant.py) and the C++ coupler agree on the HMACs.
+// The Python participant library (tools/participants/pfsi_participant/) and the C++ coupler agree on the HMACs.
 TEST(Authentication, ThePythonParticipantAuthenticatesWithTheCoupler) {
   const std::filesystem::path dir =
       std::filesystem::path(::testing::TempDir()) / ("pfsi_py_auth_" + std::to_string(::getpid()));

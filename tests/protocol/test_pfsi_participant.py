@@ -1,4 +1,4 @@
-"""tools/participants/pfsi_participant.py against raw coupler peers: issue 18 (reliability and security). The
+"""tools/participants/pfsi_participant/ against raw coupler peers: issue 18 (reliability and security). The
 authenticated handshake (docs/protocol.md "Authentication"), --secret-file checks, the frame limit that follows the
 interface, the nesting depth of headers, the seq of refusals to strangers."""
 
