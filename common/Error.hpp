@@ -5,10 +5,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/ExitCodes.hpp"  // ExitCode, statusName: generated from common/exit_codes.json
+
 namespace pfsi {
 
-/// Exit codes every pfsi executable and the launcher use (docs/launcher.md "Exit codes").
-enum class ExitCode : int { Ok = 0, Failure = 1, BadInput = 2, NumericalFailure = 3, ParticipantLost = 4 };
 
 /// A user error: a scene field, a file or a message that is missing, mistyped, out of range or inconsistent.
 /// `field` names the input (e.g. "fluid.bodies[0].density"), what() is the full message.

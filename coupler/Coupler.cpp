@@ -107,18 +107,18 @@ ExitCode Coupler::run() {
     const std::string failure = runSteps();
     if (!failure.empty()) {
       logError(failure);
-      finish(ExitCode::NumericalFailure, "numerical_failure", failure, nullptr);
+      finish(ExitCode::NumericalFailure, failure, nullptr);
       return ExitCode::NumericalFailure;
     }
-    finish(ExitCode::Ok, "ok", "", nullptr);
+    finish(ExitCode::Ok, "", nullptr);
     return ExitCode::Ok;
   } catch (const InputError& e) {
     logError(e.what());
-    finish(ExitCode::BadInput, "bad_input", e.what(), nullptr);
+    finish(ExitCode::BadInput, e.what(), nullptr);
     return ExitCode::BadInput;
   } catch (const protocol::ParticipantLost& e) {
     logError(std::string(e.what()) + "; stopping the other participant");
-    finish(ExitCode::ParticipantLost, "participant_lost", e.what(), m_current);
+    finish(ExitCode::ParticipantLost, e.what(), m_current);
     return ExitCode::ParticipantLost;
   } catch (const protocol::ProtocolError& e) {
     const std::string who = m_current ? m_current->name() : "a participant";
@@ -126,12 +126,12 @@ ExitCode Coupler::run() {
     logError(message);
     // A mismatch found at the handshake is bad input; later the participant broke the protocol.
     const ExitCode code = connected ? ExitCode::ParticipantLost : ExitCode::BadInput;
-    finish(code, connected ? "participant_lost" : "bad_input", message, nullptr);
+    finish(code, message, nullptr);
     return code;
   } catch (const std::exception& e) {
     const std::string message = std::string("unexpected error: ") + e.what();
     logError(message);
-    finish(ExitCode::Failure, "error", message, nullptr);
+    finish(ExitCode::Failure, message, nullptr);
     return ExitCode::Failure;
   }
 }
@@ -352,7 +352,7 @@ protocol::SolveResult Coupler::solve(CouplingParticipant& p, std::int64_t step, 
   return waitOn(p, [](CouplingParticipant& q) { return q.awaitResult(); });
 }
 
-void Coupler::finish(ExitCode code, const std::string& status, const std::string& message, CouplingParticipant* skip) {
+void Coupler::finish(ExitCode code, const std::string& message, CouplingParticipant* skip) {
   for (CouplingParticipant* p : {&m_fluid, &m_structure}) {
     if (p == skip) continue;
     m_participantSummaries[p == &m_fluid ? "fluid" : "structure"] = p->shutdown();
@@ -363,7 +363,7 @@ void Coupler::finish(ExitCode code, const std::string& status, const std::string
     cuts.push_back({{"time", cut.time}, {"dt", cut.dt}, {"dt_before", cut.dt}, {"dt_after", cut.dtAfter},
                     {"process", cut.process}, {"code", cut.code}, {"reason", cut.reason}});
   Json summary = {{"component", "coupling"},
-                  {"status", status},
+                  {"status", statusName(code)},
                   {"exit_code", static_cast<int>(code)},
                   {"message", message},
                   {"steps", m_stats.steps},

@@ -115,7 +115,8 @@ class Coupler {
   /// timed() for a wait; counts a round trip when something was sent since the last wait.
   template <class Wait>
   decltype(auto) waitOn(CouplingParticipant& p, Wait&& wait);
-  void finish(ExitCode code, const std::string& status, const std::string& message, CouplingParticipant* skip);
+  /// Shut both participants down (but `skip`) and write summary_coupling.json with the status of `code`.
+  void finish(ExitCode code, const std::string& message, CouplingParticipant* skip);
   /// Restart (docs/restart.md): the coupler's own state between steps (time control, interface history,
   /// acceleration, statistics, history file length).
   void archive(Archive& a, std::int64_t& step);

@@ -111,10 +111,9 @@ void FluidParticipant::restoreCheckpoint(std::int64_t step, const std::string& p
 Json FluidParticipant::finalSummary() { return {{"metrics", m_recorder.metrics()}}; }
 
 Json FluidParticipant::summary(int exitCode, double wallSeconds) const {
-  const bool ok = exitCode == 0;
   return {{"component", "fluid"},
           {"scene", m_sim.scene().name},
-          {"status", ok ? "ok" : exitCode == 4 ? "participant_lost" : exitCode == 2 ? "bad_input" : "numerical_failure"},
+          {"status", statusName(static_cast<ExitCode>(exitCode))},
           {"exit_code", exitCode},
           {"steps", m_recorder.steps()},
           {"simulated_time_s", m_checkpoint.time},

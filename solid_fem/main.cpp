@@ -106,12 +106,8 @@ int main(int argc, char** argv) {
     const int code =
         protocol::serve({"solid_fem", version(), protocol::Role::Structure, 2}, args.serve, coupled, serveOptions);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const char* status = code == 0   ? "ok"
-                         : code == 2 ? "bad_input"
-                         : code == 3 ? "numerical_failure"
-                                     : "participant_lost";
     if (coupled.started()) sim->writeFinalFrame();
-    sim->writeSummary(status, code, wall);
+    sim->writeSummary(statusName(static_cast<ExitCode>(code)), code, wall);
     return code;
   } catch (const CommandLineExit& e) {
     return e.code;

@@ -299,16 +299,7 @@ Arguments parse(int argc, char** argv) {
   return a;
 }
 
-const char* statusOf(int code) {
-  switch (static_cast<pfsi::ExitCode>(code)) {
-    case pfsi::ExitCode::Ok: return "ok";
-    case pfsi::ExitCode::BadInput: return "bad_input";
-    case pfsi::ExitCode::NumericalFailure: return "numerical_failure";
-    case pfsi::ExitCode::ParticipantLost: return "participant_lost";
-    case pfsi::ExitCode::Failure: break;
-  }
-  return "failure";
-}
+const char* statusOf(int code) { return pfsi::statusName(static_cast<pfsi::ExitCode>(code)); }
 
 }  // namespace piston
 

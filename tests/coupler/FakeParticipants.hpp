@@ -81,6 +81,12 @@ class InProcessParticipant : public CouplingParticipant {
         log.push_back("OUTPUT " + std::to_string(r.step));
         output(r.step, r.t);
         break;
+      case Kind::Checkpoint:  // a fake never announces checkpoints (canCheckpoint() is false): only logged
+        log.push_back("CHECKPOINT " + std::to_string(r.step));
+        break;
+      case Kind::Restore:
+        log.push_back("RESTORE " + std::to_string(r.step));
+        break;
     }
   }
   protocol::SolveResult awaitResult() override {

@@ -15,10 +15,14 @@ from pfsi_launcher.scene_text import load_json_text
 ROOT = Path(__file__).resolve().parent.parent.parent   # the repository (tools/pfsi_launcher/base.py)
 DEFAULT_SCENE = ROOT / "cases" / "bird_rigid_plate_coarse.json"
 
-EXIT_OK, EXIT_LAUNCHER_ERROR, EXIT_BAD_INPUT, EXIT_NUMERICAL, EXIT_LOST = 0, 1, 2, 3, 4
-STATUS_OF_EXIT = {EXIT_OK: "ok", EXIT_LAUNCHER_ERROR: "launcher_error", EXIT_BAD_INPUT: "bad_input",
-                  EXIT_NUMERICAL: "numerical_failure", EXIT_LOST: "participant_lost"}
-EXIT_OF_STATUS = {status: code for code, status in STATUS_OF_EXIT.items()}
+# The one table of exit codes and status names, shared with C++ (common/exit_codes.json; CMake generates
+# common/ExitCodes.hpp from it). The launcher names its own failure (code 1) launcher_error.
+EXIT_CODES = {entry["enum"]: entry for entry in json.loads((ROOT / "common" / "exit_codes.json").read_text())["codes"]}
+EXIT_OK, EXIT_LAUNCHER_ERROR, EXIT_BAD_INPUT, EXIT_NUMERICAL, EXIT_LOST = (
+    EXIT_CODES[name]["code"] for name in ("Ok", "Failure", "BadInput", "NumericalFailure", "ParticipantLost"))
+EXIT_OF_STATUS = {**{entry["status"]: entry["code"] for entry in EXIT_CODES.values()}, "launcher_error": 1}
+STATUS_OF_EXIT = {**{entry["code"]: entry["status"] for entry in EXIT_CODES.values()},
+                  EXIT_LAUNCHER_ERROR: "launcher_error"}
 
 CHECK_TIMEOUT_S = 60.0
 GRACE_AFTER_FAILURE_S = 5.0    # others may stop by themselves (the coupler names the lost peer, shuts the rest)
