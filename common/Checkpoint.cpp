@@ -215,6 +215,15 @@ std::vector<std::string> Archive::names() const {
   return out;
 }
 
+Archive readStepCheckpoint(std::int64_t step, const std::string& path) {
+  Archive a = Archive::read(path);
+  std::int64_t saved = -1;
+  a.io("participant.step", saved);
+  if (saved != step)
+    throw InputError(path, "holds step " + std::to_string(saved) + ", the coupler restores step " + std::to_string(step));
+  return a;
+}
+
 std::string checkpointFolder(const std::string& root, long long step) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), "step-%09lld", step);

@@ -83,6 +83,18 @@ struct RestartOptions {
   std::string restart;        ///< --restart PATH: a checkpoint folder, or a folder of them (the newest complete)
 };
 
+/// A coupled participant's checkpoint file (CHECKPOINT/RESTORE, docs/protocol.md): `save` fills the archive, then
+/// the step is recorded with it and the file written; readStepCheckpoint reads the file and checks that it holds
+/// `step` (InputError naming the file otherwise), the caller then loads its state from the archive.
+template <class Save>
+void writeStepCheckpoint(std::int64_t step, const std::string& path, Save&& save) {
+  Archive a;
+  save(a);
+  a.io("participant.step", step);
+  a.write(path);
+}
+Archive readStepCheckpoint(std::int64_t step, const std::string& path);
+
 /// The folder of checkpoint `step` under `root`: root/step-000123 (docs/restart.md "Layout").
 std::string checkpointFolder(const std::string& root, long long step);
 /// The newest complete checkpoint under `root` (one whose COMPLETE marker exists), "" when there is none.

@@ -87,20 +87,14 @@ void FluidParticipant::writeOutput(double t) { m_recorder.writeFrame(m_sim, t); 
 
 void FluidParticipant::saveCheckpoint(std::int64_t step, double, const std::string& path) {
   // IDLE after ACCEPT: the simulation's state is the accepted one (m_checkpoint).
-  Archive a;
-  m_sim.archive(a);
-  m_recorder.archive(a);
-  std::int64_t saved = step;
-  a.io("participant.step", saved);
-  a.write(path);
+  writeStepCheckpoint(step, path, [this](Archive& a) {
+    m_sim.archive(a);
+    m_recorder.archive(a);
+  });
 }
 
 void FluidParticipant::restoreCheckpoint(std::int64_t step, const std::string& path) {
-  Archive a = Archive::read(path);
-  std::int64_t saved = -1;
-  a.io("participant.step", saved);
-  PFSI_CHECK(saved == step, path,
-             "holds step " + std::to_string(saved) + ", the coupler restores step " + std::to_string(step));
+  Archive a = readStepCheckpoint(step, path);
   m_sim.archive(a);
   m_recorder.archive(a);
   m_checkpoint = m_sim.state();

@@ -95,19 +95,11 @@ void CoupledSolver::writeOutput(double t) {
 }
 
 void CoupledSolver::saveCheckpoint(std::int64_t step, double, const std::string& path) {
-  Archive a;
-  m_sim.archive(a);
-  std::int64_t saved = step;
-  a.io("participant.step", saved);
-  a.write(path);
+  writeStepCheckpoint(step, path, [this](Archive& a) { m_sim.archive(a); });
 }
 
 void CoupledSolver::restoreCheckpoint(std::int64_t step, const std::string& path) {
-  Archive a = Archive::read(path);
-  std::int64_t saved = -1;
-  a.io("participant.step", saved);
-  PFSI_CHECK(saved == step, path,
-             "holds step " + std::to_string(saved) + ", the coupler restores step " + std::to_string(step));
+  Archive a = readStepCheckpoint(step, path);
   m_sim.archive(a);
   m_haveSolution = false;
   m_started = true;
