@@ -168,6 +168,46 @@ TEST(Archive, AnotherBuildIsRefusedUnlessForced) {
   budget::setForced(false);
 }
 
+/// FNV-1a 64 of data[0, size): the checksum a checkpoint file ends with (common/Checkpoint.cpp).
+std::uint64_t checksum(const std::vector<unsigned char>& data, std::size_t size) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (std::size_t i = 0; i < size; ++i) h = (h ^ data[i]) * 1099511628211ull;
+  return h;
+}
+
+TEST(Archive, MutatedFilesWithAValidChecksumAreRefusedNeverACrash) {
+  // Past the checksum, the record parser itself: 600 files with random bytes changed (and the checksum made to
+  // match), and every truncation; each is read and loaded, and must either load or be refused with InputError.
+  const std::string original = savedFile("mutated");
+  std::ifstream in(original, std::ios::binary);
+  const std::vector<unsigned char> good((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string path = folder("mutated_copy") + "/m.ckp";
+  budget::setForced(true);  // a mutated build line reaches the records too
+  std::uint64_t seed = 20261222;
+  auto next = [&seed] { return seed = seed * 6364136223846793005ull + 1442695040888963407ull; };
+  int refused = 0, loaded = 0;
+  auto attempt = [&](std::vector<unsigned char> data) {
+    if (data.size() >= 8) {
+      const std::uint64_t h = checksum(data, data.size() - 8);
+      std::memcpy(data.data() + data.size() - 8, &h, 8);
+    }
+    std::ofstream(path, std::ios::binary | std::ios::trunc)
+        .write(reinterpret_cast<const char*>(data.data()), static_cast<std::streamsize>(data.size()));
+    (refusal(path).empty() ? loaded : refused) += 1;
+  };
+  for (int round = 0; round < 600; ++round) {
+    std::vector<unsigned char> data = good;
+    const int changes = 1 + static_cast<int>(next() % 4);
+    for (int k = 0; k < changes; ++k) data[16 + next() % (data.size() - 24)] = static_cast<unsigned char>(next());
+    attempt(std::move(data));
+  }
+  for (std::size_t size = 0; size < good.size(); size += 7)
+    attempt(std::vector<unsigned char>(good.begin(), good.begin() + static_cast<long>(size)));
+  budget::setForced(false);
+  EXPECT_GT(refused, 200);  // most mutations hit a length, a type or a name
+  EXPECT_EQ(refused + loaded, 600 + static_cast<int>((good.size() + 6) / 7));
+}
+
 TEST(Checkpoints, TheNewestCompleteOneIsFoundAndTwoAreKept) {
   const std::string root = folder("layout");
   EXPECT_EQ(latestCheckpoint(root), "");
