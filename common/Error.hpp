@@ -24,6 +24,29 @@ class InputError : public std::runtime_error {
 
 }  // namespace pfsi
 
+/// An internal consistency check that failed (a programming error, never bad input): what() names the file, the
+/// line, the expression and the values compared.
+class InternalError : public std::logic_error {
+ public:
+  using std::logic_error::logic_error;
+};
+
+namespace detail {
+template <class A, class B>
+[[noreturn]] void failEqual(const char* file, int line, const char* a, const char* b, const A& va, const B& vb) {
+  throw InternalError(std::string(file) + ":" + std::to_string(line) + ": internal check " + a + " == " + b +
+                      " failed (" + std::to_string(va) + " != " + std::to_string(vb) + ")");
+}
+}  // namespace detail
+
+/// Always-on internal check that two sizes or counts agree, printing both (replaces a plain assert).
+#define PFSI_REQUIRE_EQUAL(a, b)                                                        \
+  do {                                                                                  \
+    const auto pfsiA_ = (a);                                                            \
+    const auto pfsiB_ = (b);                                                            \
+    if (!(pfsiA_ == pfsiB_)) ::pfsi::detail::failEqual(__FILE__, __LINE__, #a, #b, pfsiA_, pfsiB_); \
+  } while (0)
+
 /// Always-on check of user input: throws pfsi::InputError naming the field (deal.II AssertThrow style).
 #define PFSI_CHECK(cond, field, message)                        \
   do {                                                          \

@@ -1,10 +1,10 @@
 #include "coupler/AitkenRelaxation.hpp"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 
 #include "common/Checkpoint.hpp"
+#include "common/Error.hpp"
 
 namespace pfsi::coupler {
 
@@ -30,7 +30,7 @@ void AitkenRelaxation::beginStep() {
 }
 
 Eigen::VectorXd AitkenRelaxation::update(const Eigen::VectorXd& x, const Eigen::VectorXd& xTilde) {
-  assert(x.size() == xTilde.size());
+  PFSI_REQUIRE_EQUAL(x.size(), xTilde.size());
   Eigen::VectorXd residual = xTilde - x;
   m_omega = m_iteration == 0 ? aitkenFirstIterationFactor(m_omega0, m_omega)
                              : aitkenFactor(m_omega, m_previousResidual, residual);

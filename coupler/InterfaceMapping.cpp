@@ -1,7 +1,6 @@
 #include "coupler/InterfaceMapping.hpp"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -30,7 +29,7 @@ std::vector<double> InterfaceMapping::toFluid(const double* s, int components) c
 }
 
 std::vector<double> InterfaceMapping::toFluid(const std::vector<double>& s, int components) const {
-  assert(s.size() == m_structureNodes * static_cast<std::size_t>(components));
+  PFSI_REQUIRE_EQUAL(s.size(), m_structureNodes * static_cast<std::size_t>(components));
   return toFluid(s.data(), components);
 }
 
@@ -44,7 +43,7 @@ std::vector<double> InterfaceMapping::toStructure(const double* f, int component
 }
 
 std::vector<double> InterfaceMapping::toStructure(const std::vector<double>& f, int components) const {
-  assert(f.size() == m_fluidNodes * static_cast<std::size_t>(components));
+  PFSI_REQUIRE_EQUAL(f.size(), m_fluidNodes * static_cast<std::size_t>(components));
   return toStructure(f.data(), components);
 }
 

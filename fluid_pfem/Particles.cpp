@@ -1,6 +1,6 @@
 #include "fluid_pfem/Particles.hpp"
 
-#include <cassert>
+#include "common/Error.hpp"
 
 namespace pfsi::fluid {
 
@@ -32,7 +32,7 @@ void compact(std::vector<T>& values, const std::vector<bool>& remove) {
 }  // namespace
 
 void Particles::erase(const std::vector<bool>& remove) {
-  assert(remove.size() == size());
+  PFSI_REQUIRE_EQUAL(remove.size(), size());
   compact(x, remove);
   compact(v, remove);
   compact(vStep, remove);
