@@ -9,7 +9,6 @@
 
 namespace pfsi {
 
-
 /// A user error: a scene field, a file or a message that is missing, mistyped, out of range or inconsistent.
 /// `field` names the input (e.g. "fluid.bodies[0].density"), what() is the full message.
 class InputError : public std::runtime_error {
@@ -21,8 +20,6 @@ class InputError : public std::runtime_error {
  private:
   std::string m_field;
 };
-
-}  // namespace pfsi
 
 /// An internal consistency check that failed (a programming error, never bad input): what() names the file, the
 /// line, the expression and the values compared.
@@ -39,11 +36,13 @@ template <class A, class B>
 }
 }  // namespace detail
 
+}  // namespace pfsi
+
 /// Always-on internal check that two sizes or counts agree, printing both (replaces a plain assert).
-#define PFSI_REQUIRE_EQUAL(a, b)                                                        \
-  do {                                                                                  \
-    const auto pfsiA_ = (a);                                                            \
-    const auto pfsiB_ = (b);                                                            \
+#define PFSI_REQUIRE_EQUAL(a, b)                                                            \
+  do {                                                                                      \
+    const auto pfsiA_ = (a);                                                                \
+    const auto pfsiB_ = (b);                                                                \
     if (!(pfsiA_ == pfsiB_)) ::pfsi::detail::failEqual(__FILE__, __LINE__, #a, #b, pfsiA_, pfsiB_); \
   } while (0)
 

@@ -20,8 +20,10 @@ if(PFSI_CLANGXX14_SCENE)
   add_custom_command(
     OUTPUT ${sceneFuzzer}
     COMMAND ${PFSI_CLANGXX14_SCENE} -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-            -I${PROJECT_SOURCE_DIR} -I${EIGEN3_INCLUDE_DIR} -I${SUITESPARSE_INCLUDE_DIR} ${sceneFuzzSources} -o ${sceneFuzzer}
+            -I${PROJECT_SOURCE_DIR} -I${PROJECT_BINARY_DIR}/common/generated -I${EIGEN3_INCLUDE_DIR}
+            -I${SUITESPARSE_INCLUDE_DIR} ${sceneFuzzSources} -o ${sceneFuzzer}
     DEPENDS ${sceneFuzzSources} ${PROJECT_SOURCE_DIR}/common/Json.hpp ${PROJECT_SOURCE_DIR}/common/RunBudget.hpp
+            ${PROJECT_SOURCE_DIR}/common/exit_codes.json
             ${PROJECT_SOURCE_DIR}/fluid_pfem/FluidScene.hpp ${PROJECT_SOURCE_DIR}/fluid_pfem/Shapes.hpp
             ${PROJECT_SOURCE_DIR}/solid_fem/SolidScene.hpp ${PROJECT_SOURCE_DIR}/coupler/CouplingSettings.hpp
     COMMENT "Building the scene fuzz target with clang++-14 (libFuzzer, ASan, UBSan)"
