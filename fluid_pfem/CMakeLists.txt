@@ -14,6 +14,8 @@ add_library(pfsi_fluid STATIC
   $<TARGET_OBJECTS:pfsi_fluid_cgal>
   Particles.cpp
   Shapes.cpp
+  Eos.cpp
+  CompressibleTerms.cpp
   PspgElement.cpp
   PspgSolver.cpp
   FractionalStep.cpp

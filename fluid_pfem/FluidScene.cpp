@@ -197,13 +197,42 @@ void readMetrics(const JsonView& fluid, FluidScene& s) {
   }
 }
 
+/// Per body its `eos` (Eos.hpp), and the fluid's `compressibility` settings (docs/fluid.md "Compressibility").
+void readCompressibility(const JsonView& fluid, FluidScene& s) {
+  const std::vector<JsonView> bodies = fluid.array("bodies");
+  s.eos.assign(s.geometry.bodies.size(), Eos{});
+  bool any = false;
+  for (std::size_t k = 0; k < bodies.size() && k < s.eos.size(); ++k) {
+    if (!bodies[k].has("eos")) continue;
+    s.eos[k] = readEos(bodies[k].object("eos"), s.geometry.bodies[k].density);
+    any = true;
+  }
+  auto settings = fluid.optionalObject("compressibility");
+  if (!settings) return;
+  PFSI_CHECK(any, fluid.childPath("compressibility"), "applies only when a body has an \"eos\"");
+  settings->allowOnly({"time_scheme"});
+  s.solver.compressibleScheme =
+      settings->choice("time_scheme", "backward_euler", {"backward_euler", "crank_nicolson"}) == "crank_nicolson"
+          ? CompressibleScheme::CrankNicolson
+          : CompressibleScheme::BackwardEuler;
+}
+
 /// Effects overrides (docs/scene.md "Effects"): a switched-off effect zeroes its input; one forced on that the
 /// scene cannot have is bad input.
 void applyEffects(const Json& scene, FluidScene& s) {
   if (!scene.contains("effects")) return;
   const JsonView effects(scene.at("effects"), "effects");
   PFSI_CHECK(effects.raw().is_object(), "effects", "expected an object of effect names to true/false");
-  effects.allowOnly({"gravity", "viscosity", "surface_pressure", "deformable_structure", "plasticity"});
+  effects.allowOnly({"gravity", "viscosity", "surface_pressure", "deformable_structure", "plasticity", "compressibility"});
+  if (effects.has("compressibility")) {
+    const bool on = effects.boolean("compressibility");
+    bool any = false;
+    for (Eos& e : s.eos) {
+      any = any || e.compressible();
+      if (!on) e = Eos{};
+    }
+    PFSI_CHECK(!on || any, "effects.compressibility", "is forced on but no body has an \"eos\"");
+  }
   if (effects.has("gravity")) {
     const bool on = effects.boolean("gravity");
     PFSI_CHECK(!on || s.solver.gravity.norm() > 0, "effects.gravity", "is forced on but fluid.gravity is zero");
@@ -236,13 +265,14 @@ FluidScene readFluidScene(const Json& scene) {
   s.time = readTime(root.object("time"));
   const JsonView fluid = root.object("fluid");
   fluid.allowOnly({"solver", "scheme", "split_preconditioner", "krylov", "bodies", "walls", "gravity", "surface_pressure", "wall_slip", "picard", "alpha",
-                   "free_surface", "volume_correction", "remesh", "probes", "target", "steady", "front"});
+                   "free_surface", "volume_correction", "remesh", "probes", "target", "steady", "front", "compressibility"});
   s.geometry = readFluidGeometry(fluid);
   readWallFlags(fluid, s);
   readSolver(fluid, s);
   readRemesh(fluid, s);
   readProbes(fluid, s);
   readMetrics(fluid, s);
+  readCompressibility(fluid, s);
   applyEffects(scene, s);
   return s;
 }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/Json.hpp"
+#include "fluid_pfem/Eos.hpp"
 #include "fluid_pfem/PspgSolver.hpp"
 #include "fluid_pfem/Remesher.hpp"
 #include "fluid_pfem/Shapes.hpp"
@@ -69,6 +70,9 @@ struct FluidScene {
   TargetSpec target;
   std::optional<SteadySpec> steady;
   std::optional<FrontSpec> front;
+  /// Per body (fluid.bodies[k].eos, docs/fluid.md "Compressibility"): K0 = 0 for an incompressible body, and for
+  /// every body once `effects.compressibility` is false.
+  std::vector<Eos> eos;
 };
 
 /// Read the fluid_pfem part of a scene document.

@@ -59,6 +59,12 @@ class FluidSimulation {
   /// Step suggested by the CFL-like limit max |v| dt <= cfl h_min (+infinity when nothing moves or cfl = 0).
   double cflStep() const;
 
+  /// Compressible bodies (docs/fluid.md "Compressibility"): the acoustic limit c(p) dt <= cfl h_min while the shock
+  /// phase lasts (the largest pressure of a compressible body at least 10 % of its Hugoniot pressure P_H at its
+  /// initial speed); +infinity otherwise, without a compressible body or with cfl = 0.
+  double acousticStep() const;
+  bool compressible() const { return m_shockThreshold > 0; }
+
   /// Force on wall k by the fluid over the last step, the sum of its particles' nodal reactions, N/m.
   Vec2 wallForce(int wall) const;
   /// Pressure of probe i (interpolated, at its wall particle, or its wall particle's normal traction from the last
@@ -81,7 +87,8 @@ class FluidSimulation {
   std::vector<int> m_probeParticle;  ///< per probe: wall particle index, -1 for point probes
   std::vector<int> m_interface;
   std::vector<int> m_closedSide;
-  std::vector<bool> m_openWall;  ///< per wall: m_closedSide == 0 (the walls whose crossings attemptStep counts)
+  std::vector<bool> m_openWall;
+  double m_shockThreshold = 0;  ///< 10 % of the smallest P_H of the compressible bodies, Pa (0: none)  ///< per wall: m_closedSide == 0 (the walls whose crossings attemptStep counts)
 };
 
 }  // namespace pfsi::fluid

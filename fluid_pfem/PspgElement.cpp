@@ -41,7 +41,7 @@ ElementSystem pspgElementSystem(const TriangleGeometry& g, const ElementParamete
     gx[a] = g.gradN(a, 0);
     gy[a] = g.gradN(a, 1);
   }
-  const double lumped = rho * A / 3 / dt;
+  const double lumped = params.mass > 0 ? params.mass / 3 / dt : rho * A / 3 / dt;
   auto& m = s.matrix;
   s.viscous = mu != 0;
   s.gravity = params.gravity.x() != 0 || params.gravity.y() != 0;
@@ -67,7 +67,8 @@ ElementSystem pspgElementSystem(const TriangleGeometry& g, const ElementParamete
       const int r = 2 * a + i;
       const double* gradN = i == 0 ? gx : gy;
       m(r, r) += lumped;
-      s.rhs(r) = s.gravity ? lumped * vPrevious[a][i] + rho * params.gravity[i] * A / 3 : lumped * vPrevious[a][i];
+      const double weight = !s.gravity ? 0.0 : params.mass > 0 ? params.mass * params.gravity[i] / 3 : rho * params.gravity[i] * A / 3;
+      s.rhs(r) = s.gravity ? lumped * vPrevious[a][i] + weight : lumped * vPrevious[a][i];
       const double gradient = A / 3 * gradN[a];  // G_(ai),b = int N_b dN_a/dx_i
       for (int b = 0; b < 3; ++b) {
         m(r, 6 + b) = -gradient;

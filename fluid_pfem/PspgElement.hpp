@@ -43,6 +43,9 @@ struct ElementParameters {
   double dt = 1e-3;       ///< s
   double tau = 0;         ///< PSPG parameter, s
   Vec2 gravity{0, 0};     ///< m/s^2
+  /// > 0: the element's mass (kg/m) in the lumped inertia and gravity instead of density * A (a compressible body:
+  /// rho A at the start of the step, which the step conserves; docs/fluid.md "Compressibility").
+  double mass = 0;
 };
 
 /// Linear element system A_e [v; p] = f_e of the equations above, on geometry `g`, with the velocities at

@@ -100,17 +100,19 @@ std::vector<Vec2> surfaceLoads(const Particles& particles, const FluidMesh& mesh
 
 FluidProperties elementProperties(const Particles& particles, const std::array<int, 3>& tri,
                                   const std::vector<FluidProperties>& bodies) {
-  FluidProperties sum{0, 0};
+  FluidProperties sum{0, 0, {}};
   int count = 0;
   for (int a : tri) {
     const int body = particles.bodyId[a];
     if (particles.isWall(a) || body < 0 || body >= static_cast<int>(bodies.size())) continue;
-    sum.density += bodies[body].density;
+    const Eos& eos = bodies[body].eos;
+    sum.density += eos.compressible() ? eosDensity(eos, particles.p[a]) : bodies[body].density;
     sum.viscosity += bodies[body].viscosity;
+    if (count == 0) sum.eos = eos;
     ++count;
   }
   if (count == 0) return bodies.empty() ? FluidProperties{} : bodies.front();
-  return {sum.density / count, sum.viscosity / count};
+  return {sum.density / count, sum.viscosity / count, sum.eos};
 }
 
 std::vector<Vec2> wallNormals(const Particles& particles, const FluidMesh& mesh) {
@@ -317,11 +319,21 @@ void PspgSolver::buildPattern(const FluidMesh& mesh) {
 
 namespace {
 
+/// What a compressible element adds (CompressibleTerms.hpp): the pressures at t_n and at the Picard iterate per
+/// particle, and the element's mass.
+struct CompressibleInputs {
+  const std::vector<double>& pStart;
+  const std::vector<double>& pIterate;
+  double mass = 0;
+};
+
 /// Element system on positions `x`, with tau from the mean nodal speed of `vTau` and the velocity history
-/// `history` (v_n per node, free-slip wall particles included: PspgSolver::m_history).
+/// `history` (v_n per node, free-slip wall particles included: PspgSolver::m_history); with `compressible` (the
+/// element's body has an EOS) the compressible terms.
 ElementSystem localSystem(const std::array<int, 3>& t, const FluidProperties& props, const PspgSettings& settings,
                           double dt, const std::vector<Vec2>& x, const std::vector<Vec2>& vTau,
-                          const std::vector<Vec2>& history, double* area, ElementParameters* used = nullptr) {
+                          const std::vector<Vec2>& history, double* area, ElementParameters* used = nullptr,
+                          const CompressibleInputs* compressible = nullptr) {
   const TriangleGeometry g = triangleGeometry(x[t[0]], x[t[1]], x[t[2]]);
   *area = g.area;
   const double speed = (vTau[t[0]].norm() + vTau[t[1]].norm() + vTau[t[2]].norm()) / 3;
@@ -331,8 +343,18 @@ ElementSystem localSystem(const std::array<int, 3>& t, const FluidProperties& pr
   params.dt = dt;
   params.gravity = settings.gravity;
   params.tau = pspgTau(dt, speed, elementSize(g.area), props.density, props.viscosity);
+  if (compressible) params.mass = compressible->mass;
   if (used) *used = params;
-  return pspgElementSystem(g, params, {history[t[0]], history[t[1]], history[t[2]]});
+  ElementSystem s = pspgElementSystem(g, params, {history[t[0]], history[t[1]], history[t[2]]});
+  if (compressible) {
+    const std::array<double, 3> pStart{compressible->pStart[t[0]], compressible->pStart[t[1]], compressible->pStart[t[2]]};
+    const std::array<double, 3> pIterate{compressible->pIterate[t[0]], compressible->pIterate[t[1]],
+                                         compressible->pIterate[t[2]]};
+    addPressureRate(s, props.eos, g.area, dt, pStart, pIterate);
+    if (settings.compressibleScheme == CompressibleScheme::CrankNicolson)
+      applyCrankNicolson(s, g, {history[t[0]], history[t[1]], history[t[2]]}, pStart);
+  }
+  return s;
 }
 
 }  // namespace
@@ -374,7 +396,10 @@ bool PspgSolver::assemble(const Particles& particles, const FluidMesh& mesh, con
     const auto& t = mesh.triangles[e];
     double area = 0;
     ElementParameters params;
-    ElementSystem s = localSystem(t, m_elementProperties[e], settings, dt, x, v, m_history, &area, &params);
+    const bool compressible = m_compressible && m_elementProperties[e].eos.compressible();
+    const CompressibleInputs inputs{m_pressureStart, m_pressureIterate, compressible ? m_elementMass[e] : 0.0};
+    ElementSystem s = localSystem(t, m_elementProperties[e], settings, dt, x, v, m_history, &area, &params,
+                                  compressible ? &inputs : nullptr);
     m_elementArea[e] = area;
     m_viscousElements += s.viscous;
     m_gravityElements += s.gravity;
@@ -460,7 +485,10 @@ std::vector<Vec2> PspgSolver::reactions(const Particles& particles, const FluidM
     const auto& t = mesh.triangles[e];
     if (!particles.isWall(t[0]) && !particles.isWall(t[1]) && !particles.isWall(t[2])) continue;
     double area = 0;
-    const ElementSystem s = localSystem(t, m_elementProperties[e], settings, dt, x, vTau, m_history, &area);
+    const bool compressible = m_compressible && m_elementProperties[e].eos.compressible();
+    const CompressibleInputs inputs{m_pressureStart, p, compressible ? m_elementMass[e] : 0.0};
+    const ElementSystem s = localSystem(t, m_elementProperties[e], settings, dt, x, vTau, m_history, &area, nullptr,
+                                        compressible ? &inputs : nullptr);
     ElementVector state;
     for (int a = 0; a < 3; ++a) {
       state.segment<2>(2 * a) = v[t[a]];
@@ -486,7 +514,9 @@ bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh, c
   m_predictorDiagonal.setZero(m_unknowns);
   for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
     const auto& t = mesh.triangles[e];
-    const double m = m_elementProperties[e].density * m_elementArea[e] / 3 / dt;
+    const double m = (m_compressible && m_elementMass[e] > 0 ? m_elementMass[e]
+                                                              : m_elementProperties[e].density * m_elementArea[e]) /
+                     3 / dt;
     for (int a : t)
       for (int j = 0; j < 2; ++j)
         if (m_dofs[a].velocity[j] >= 0) m_predictorDiagonal(m_dofs[a].velocity[j]) += m;
@@ -635,6 +665,21 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
   for (std::size_t e = 0; e < mesh.triangles.size(); ++e)
     m_elementProperties[e] = elementProperties(particles, mesh.triangles[e], bodies);
   m_elementArea.assign(mesh.triangles.size(), 0.0);
+  m_compressible = false;
+  for (const FluidProperties& b : bodies) m_compressible = m_compressible || b.eos.compressible();
+  if (m_compressible) {
+    // Compressible bodies: the element mass rho(p_n) A(x_n), which the step keeps; the Picard iterate's pressure
+    // starts at p_n.
+    m_pressureStart = particles.p;
+    m_pressureIterate = particles.p;
+    m_elementMass.assign(mesh.triangles.size(), 0.0);
+    for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
+      if (!m_elementProperties[e].eos.compressible()) continue;
+      const auto& t = mesh.triangles[e];
+      m_elementMass[e] = m_elementProperties[e].density *
+                         std::abs(triangleGeometry(particles.x[t[0]], particles.x[t[1]], particles.x[t[2]]).area);
+    }
+  }
   m_dilatation = 0;
   if (settings.volumeCorrection > 0) {
     const double area = meshArea(particles, mesh);
@@ -721,6 +766,9 @@ PspgStepResult PspgSolver::step(Particles& particles, const FluidMesh& mesh,
     }
     double change2 = 0, norm2 = 0;
     unpack(u, mesh, settings, v, p, &change2, &norm2);
+    if (m_compressible)
+      for (std::size_t a = 0; a < n; ++a)
+        if (mesh.inMesh[a]) m_pressureIterate[a] = p[a];
     const double correction = std::sqrt(change2) / (std::sqrt(norm2) + positionFloor);
     const double ratio = k == 1 ? 0.0 : correction / result.correction;
     // Contraction rate: the larger of the last two correction ratios (one ratio from iteration 2 on).

@@ -14,16 +14,19 @@
 #include <vector>
 
 #include "common/Status.hpp"
+#include "fluid_pfem/CompressibleTerms.hpp"
+#include "fluid_pfem/Eos.hpp"
 #include "fluid_pfem/FractionalStep.hpp"
 #include "fluid_pfem/Particles.hpp"
 #include "fluid_pfem/PspgElement.hpp"
 
 namespace pfsi::fluid {
 
-/// Density and viscosity of one fluid body.
+/// Density and viscosity of one fluid body (and its EOS: compressible bodies, docs/fluid.md "Compressibility").
 struct FluidProperties {
-  double density = 1000;  ///< kg/m^3
+  double density = 1000;  ///< kg/m^3 (a compressible body's element: the mean of its fluid nodes' rho(p))
   double viscosity = 0;   ///< Pa s
+  Eos eos;                ///< K0 = 0: incompressible
 };
 
 /// How the coupled (v, p) system of a Picard iteration is solved (scene `fluid.scheme`, docs/fluid.md).
@@ -78,6 +81,8 @@ struct PspgSettings {
   /// at the start of the step, A_ref the mesh area of this solver's first step. With the weak surface pressure the
   /// step then removes the fraction r of the area gained since the start (remeshing's). Not a physical term.
   double volumeCorrection = 0;
+  /// Time discretisation of a compressible body's terms (CompressibleTerms.hpp); incompressible bodies ignore it.
+  CompressibleScheme compressibleScheme = CompressibleScheme::BackwardEuler;
 };
 
 /// Cost of the parts of one step, seconds.
@@ -106,7 +111,8 @@ struct PspgStepResult {
   std::string message;
 };
 
-/// Element density and viscosity: means over the element's fluid nodes (wall nodes carry no material).
+/// Element density and viscosity: means over the element's fluid nodes (wall nodes carry no material); a
+/// compressible body's nodes count rho(p) of their pressure, and the element takes the EOS of its first fluid node.
 FluidProperties elementProperties(const Particles& particles, const std::array<int, 3>& tri,
                                   const std::vector<FluidProperties>& bodies);
 
@@ -156,6 +162,10 @@ class PspgSolver {
                               const std::vector<Vec2>& x, const std::vector<Vec2>& vTau,
                               const std::vector<Vec2>& v, const std::vector<double>& p) const;
 
+  /// Compressible bodies (docs/fluid.md "Compressibility"), set per step: whether any element is compressible, the
+  /// pressures at t_n and at the Picard iterate per particle, and per element its mass rho(p_n) A(x_n) (0: none).
+  bool m_compressible = false;
+  std::vector<double> m_pressureStart, m_pressureIterate, m_elementMass;
   double m_referenceArea = -1;  ///< A_ref of the volume correction (mesh area of the first step), -1 before it
   double m_dilatation = 0;      ///< this step's uniform dilatation source s, 1/s
   std::vector<NodeDofs> m_dofs;

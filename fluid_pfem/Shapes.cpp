@@ -148,7 +148,8 @@ FluidBody readBody(const JsonView& v) {
   const std::string shape = v.choice("shape", shapes);
   const double h = v.number("h", Range::positive());
   b.h = h;
-  std::vector<std::string> known = {"shape", "center", "angle_deg", "velocity", "density", "viscosity", "h", "name"};
+  std::vector<std::string> known = {"shape", "center", "angle_deg", "velocity", "density", "viscosity", "h", "name",
+                                     "eos"};  // eos: read by FluidScene (Eos.hpp)
   if (shape == "rectangle" || shape == "ellipse") {
     b.shape = shape == "rectangle" ? ShapeKind::Rectangle : ShapeKind::Ellipse;
     b.width = v.number("width", Range::positive());

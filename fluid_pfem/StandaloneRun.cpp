@@ -47,8 +47,10 @@ struct LoopState {
   double lastAcceptedDt = 0;
   bool lastWasCflCut = false;
   double wallSecondsBefore = 0;  ///< wall time of the runs this one continues, s
+  long long acousticSteps = 0;   ///< compressible bodies: accepted steps whose dt the acoustic limit set
 
-  void archive(Archive& a) {
+  void archive(Archive& a, bool compressible) {
+    if (compressible) a.io("loop.acoustic_steps", acousticSteps);
     a.io("loop.dt_limit", dtLimit);
     a.io("loop.next_output", nextOutput);
     a.io("loop.dt_cuts", dtCuts);
@@ -74,7 +76,7 @@ int runStandalone(const FluidScene& scene, const std::string& directory, const R
     Archive a = Archive::read(folder + "/fluid.ckp");
     sim.archive(a);
     recorder.archive(a);
-    loop.archive(a);
+    loop.archive(a, sim.compressible());
     logInfo("restarted from " + folder + " at t = " + std::to_string(sim.state().time) + " (step " +
             std::to_string(recorder.steps()) + ")");
   }
@@ -94,7 +96,8 @@ int runStandalone(const FluidScene& scene, const std::string& directory, const R
           std::to_string(sim.state().mesh.triangles.size()) + " triangles");
 
   while (sim.state().time < time.end - endTolerance) {
-    const double target = time.cfl > 0 ? std::min(time.dtMax, sim.cflStep()) : time.dt;
+    const double acoustic = sim.acousticStep();
+    const double target = time.cfl > 0 ? std::min({time.dtMax, sim.cflStep(), acoustic}) : time.dt;
     double dt = std::min({dtLimit, target, time.end - sim.state().time});
     // A remainder shorter than 1e-6 dt after this step would be a round-off sliver of a step: take it now.
     if (time.end - sim.state().time - dt < 1e-6 * dt) dt = time.end - sim.state().time;
@@ -123,12 +126,14 @@ int runStandalone(const FluidScene& scene, const std::string& directory, const R
       dtCuts.back()["dt_after"] = dt;
       dtCuts.back()["steps"] = dtCuts.back()["steps"].get<int>() + 1;
     } else if (cflCut && dt < 0.99 * lastAcceptedDt) {  // a new CFL entry starts with a drop of more than 1 %
-      Json cut = dtCut(sim.state().time - dt, lastAcceptedDt, dt, "cfl", "max |v| dt <= cfl h_min");
+      Json cut = dtCut(sim.state().time - dt, lastAcceptedDt, dt, "cfl",
+                       dt == acoustic ? "c(p) dt <= cfl h_min (the shock phase)" : "max |v| dt <= cfl h_min");
       cut["steps"] = 1;
       dtCuts.push_back(cut);
     }
     lastWasCflCut = cflCut && (lastWasCflCut || dt < 0.99 * lastAcceptedDt);
     lastAcceptedDt = dt;
+    if (dt == acoustic) ++loop.acousticSteps;
     dtLimit = std::min(time.dtMax, dtLimit * std::pow(2.0, 1.0 / 7.0));
     recorder.recordStep(sim, report);
     const double t = sim.state().time;
@@ -150,7 +155,7 @@ int runStandalone(const FluidScene& scene, const std::string& directory, const R
       recorder.archive(a);
       const double wallSeconds = loop.wallSecondsBefore;
       loop.wallSecondsBefore += secondsSince(wallStart);
-      loop.archive(a);
+      loop.archive(a, sim.compressible());
       loop.wallSecondsBefore = wallSeconds;
       a.write(folder + "/fluid.ckp");
       markCheckpointComplete(folder, {{"step", recorder.steps()}, {"time", t}, {"processes", {"fluid_pfem"}},
@@ -173,6 +178,7 @@ int runStandalone(const FluidScene& scene, const std::string& directory, const R
                   {"metrics", recorder.metrics()},
                   {"timings", recorder.timings()},
                   {"dt_cuts", dtCuts}};
+  if (sim.compressible()) summary["acoustic_cfl_steps"] = loop.acousticSteps;
   if (!message.empty()) summary["message"] = message;
   if (!restart.restart.empty()) summary["restarted_from"] = resolveRestart(restart.restart);
   summary["version"] = versionJson();
