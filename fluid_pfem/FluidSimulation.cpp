@@ -11,19 +11,13 @@
 
 namespace pfsi::fluid {
 
-namespace {
-/// The shock phase of a compressible body (FluidSimulation::acousticStep): max p >= this fraction of its P_H.
-constexpr double kShockPhaseFraction = 0.1;
-}  // namespace
-
 FluidSimulation::FluidSimulation(FluidScene scene) : m_scene(std::move(scene)) {
   for (std::size_t k = 0; k < m_scene.geometry.bodies.size(); ++k) {
     const FluidBody& b = m_scene.geometry.bodies[k];
     m_bodies.push_back({b.density, b.viscosity, k < m_scene.eos.size() ? m_scene.eos[k] : Eos{}});
-    // The shock phase (acousticStep) lasts while the pressure exceeds this fraction of the body's P_H.
     if (m_bodies.back().eos.compressible() && b.velocity.norm() > 0) {
-      const double threshold = kShockPhaseFraction * eosHugoniot(m_bodies.back().eos, b.velocity.norm()).pressure;
-      m_shockThreshold = m_shockThreshold > 0 ? std::min(m_shockThreshold, threshold) : threshold;
+      const double hugoniot = eosHugoniot(m_bodies.back().eos, b.velocity.norm()).pressure;
+      m_hugoniot = m_hugoniot > 0 ? std::min(m_hugoniot, hugoniot) : hugoniot;
     }
   }
   buildParticles(m_scene.geometry, m_state.particles);
@@ -161,17 +155,26 @@ double FluidSimulation::cflStep() const {
   return speed > 0 ? m_scene.time.cfl * h / speed : std::numeric_limits<double>::infinity();
 }
 
-double FluidSimulation::acousticStep() const {
-  if (m_scene.time.cfl <= 0 || !(m_shockThreshold > 0)) return std::numeric_limits<double>::infinity();
+double FluidSimulation::acousticLimit() const {
+  if (m_scene.time.cfl <= 0 || !(m_hugoniot > 0)) return std::numeric_limits<double>::infinity();
   const Particles& p = m_state.particles;
-  double pMax = -std::numeric_limits<double>::infinity(), c = 0, h = std::numeric_limits<double>::infinity();
+  double c = 0, h = std::numeric_limits<double>::infinity();
   for (std::size_t a = 0; a < p.size(); ++a) {
     h = std::min(h, p.h[a]);
-    if (p.isWall(a) || p.bodyId[a] < 0 || !m_bodies[static_cast<std::size_t>(p.bodyId[a])].eos.compressible()) continue;
-    pMax = std::max(pMax, p.p[a]);
-    c = std::max(c, eosSoundSpeed(m_bodies[static_cast<std::size_t>(p.bodyId[a])].eos, p.p[a]));
+    if (p.isWall(a) || p.bodyId[a] < 0) continue;
+    const Eos& eos = m_bodies[static_cast<std::size_t>(p.bodyId[a])].eos;
+    if (eos.compressible()) c = std::max(c, eosSoundSpeed(eos, p.p[a]));
   }
-  return pMax >= m_shockThreshold && c > 0 ? m_scene.time.cfl * h / c : std::numeric_limits<double>::infinity();
+  return c > 0 ? m_scene.time.cfl * h / c : std::numeric_limits<double>::infinity();
+}
+
+double FluidSimulation::maxCompressiblePressure() const {
+  double pMax = -std::numeric_limits<double>::infinity();
+  const Particles& p = m_state.particles;
+  for (std::size_t a = 0; a < p.size(); ++a)
+    if (!p.isWall(a) && p.bodyId[a] >= 0 && m_bodies[static_cast<std::size_t>(p.bodyId[a])].eos.compressible())
+      pMax = std::max(pMax, p.p[a]);
+  return pMax;
 }
 
 Vec2 FluidSimulation::wallForce(int wall) const {

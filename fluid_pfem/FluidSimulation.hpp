@@ -59,11 +59,15 @@ class FluidSimulation {
   /// Step suggested by the CFL-like limit max |v| dt <= cfl h_min (+infinity when nothing moves or cfl = 0).
   double cflStep() const;
 
-  /// Compressible bodies (docs/fluid.md "Compressibility"): the acoustic limit c(p) dt <= cfl h_min while the shock
-  /// phase lasts (the largest pressure of a compressible body at least 10 % of its Hugoniot pressure P_H at its
-  /// initial speed); +infinity otherwise, without a compressible body or with cfl = 0.
-  double acousticStep() const;
-  bool compressible() const { return m_shockThreshold > 0; }
+  /// Compressible bodies (docs/fluid.md "Compressibility"): the acoustic limit cfl h_min / max c(p) over their
+  /// particles (+infinity without a moving compressible body or with cfl = 0). The standalone loop applies it while
+  /// the shock phase lasts (shockPhase) and retries at it a step that entered the shock phase with a longer step.
+  double acousticLimit() const;
+  /// The Hugoniot pressure P_H of the compressible bodies at their initial speeds (the smallest; eosHugoniot), and
+  /// the largest pressure of their particles now, Pa (0 and -infinity without a moving compressible body).
+  double hugoniotPressure() const { return m_hugoniot; }
+  double maxCompressiblePressure() const;
+  bool compressible() const { return m_hugoniot > 0; }
 
   /// Force on wall k by the fluid over the last step, the sum of its particles' nodal reactions, N/m.
   Vec2 wallForce(int wall) const;
@@ -88,7 +92,7 @@ class FluidSimulation {
   std::vector<int> m_interface;
   std::vector<int> m_closedSide;
   std::vector<bool> m_openWall;
-  double m_shockThreshold = 0;  ///< 10 % of the smallest P_H of the compressible bodies, Pa (0: none)  ///< per wall: m_closedSide == 0 (the walls whose crossings attemptStep counts)
+  double m_hugoniot = 0;  ///< the smallest P_H of the compressible bodies, Pa (0: none)  ///< per wall: m_closedSide == 0 (the walls whose crossings attemptStep counts)
 };
 
 }  // namespace pfsi::fluid

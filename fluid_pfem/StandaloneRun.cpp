@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "common/Checkpoint.hpp"
 #include "common/Error.hpp"
@@ -16,6 +17,12 @@ namespace pfsi::fluid {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+/// Compressible bodies (docs/fluid.md "Compressibility"): the shock phase, in which the acoustic limit holds, lasts
+/// while max p >= kShockPhase P_H; before the first shock phase a step that takes max p to kShockOnset P_H or more
+/// with a step longer than the acoustic limit is redone at that limit.
+constexpr double kShockPhase = 0.5;
+constexpr double kShockOnset = 0.1;
 
 double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
@@ -48,9 +55,17 @@ struct LoopState {
   bool lastWasCflCut = false;
   double wallSecondsBefore = 0;  ///< wall time of the runs this one continues, s
   long long acousticSteps = 0;   ///< compressible bodies: accepted steps whose dt the acoustic limit set
+  /// Compressible bodies: after a step entered the shock phase with a step longer than the acoustic limit (and was
+  /// retried), the limit holds until the shock phase begins or this time passes (the rejected step's end), s.
+  double shockPendingUntil = -1;
+  bool shockSeen = false;  ///< a shock phase has begun (no more onset retries)
 
   void archive(Archive& a, bool compressible) {
-    if (compressible) a.io("loop.acoustic_steps", acousticSteps);
+    if (compressible) {
+      a.io("loop.acoustic_steps", acousticSteps);
+      a.io("loop.shock_pending_until", shockPendingUntil);
+      a.io("loop.shock_seen", shockSeen);
+    }
     a.io("loop.dt_limit", dtLimit);
     a.io("loop.next_output", nextOutput);
     a.io("loop.dt_cuts", dtCuts);
@@ -96,14 +111,39 @@ int runStandalone(const FluidScene& scene, const std::string& directory, const R
           std::to_string(sim.state().mesh.triangles.size()) + " triangles");
 
   while (sim.state().time < time.end - endTolerance) {
-    const double acoustic = sim.acousticStep();
+    // Compressible bodies: the acoustic limit while the shock phase lasts (or its onset is pending).
+    const bool shockPhase =
+        sim.compressible() && sim.maxCompressiblePressure() >= kShockPhase * sim.hugoniotPressure();
+    const bool acousticOn = sim.compressible() && time.cfl > 0 && (shockPhase || sim.state().time < loop.shockPendingUntil);
+    const double acoustic = acousticOn ? sim.acousticLimit() : std::numeric_limits<double>::infinity();
     const double target = time.cfl > 0 ? std::min({time.dtMax, sim.cflStep(), acoustic}) : time.dt;
     double dt = std::min({dtLimit, target, time.end - sim.state().time});
     // A remainder shorter than 1e-6 dt after this step would be a round-off sliver of a step: take it now.
     if (time.end - sim.state().time - dt < 1e-6 * dt) dt = time.end - sim.state().time;
     const bool cflCut = time.cfl > 0 && dt == target && target < time.dtMax && lastAcceptedDt > 0 &&
                         dt < lastAcceptedDt * (1 - 1e-6) && dt < time.end - sim.state().time;
+    FluidSimulation::State before;
+    const bool watchOnset = sim.compressible() && time.cfl > 0 && !acousticOn && !loop.shockSeen;
+    if (watchOnset) before = sim.state();
     const StepReport report = sim.attemptStep(dt);
+    if (watchOnset && report.status == SolveStatus::Converged &&
+        sim.maxCompressiblePressure() >= kShockOnset * sim.hugoniotPressure() && dt > sim.acousticLimit() * (1 + 1e-9)) {
+      // The step entered the shock phase with c dt > cfl h_min: the shock's rise would be one long step. Redo it
+      // at the acoustic limit, which then holds until the shock phase begins (or the rejected step's end passes).
+      recorder.addRejected(report);
+      sim.restore(before);
+      loop.shockPendingUntil = sim.state().time + dt;
+      dtCuts.push_back(dtCut(sim.state().time, dt, sim.acousticLimit(), "shock_onset",
+                             "the step began the shock (max p >= P_H / 10) with c dt > cfl h_min: redone at the "
+                             "acoustic limit"));
+      lastWasCflCut = false;
+      continue;
+    }
+    if (report.status == SolveStatus::Converged && sim.compressible() &&
+        sim.maxCompressiblePressure() >= kShockPhase * sim.hugoniotPressure()) {
+      loop.shockPendingUntil = -1;
+      loop.shockSeen = true;
+    }
     if (report.status != SolveStatus::Converged) {
       recorder.addRejected(report);
       dtLimit = dt / 2;
