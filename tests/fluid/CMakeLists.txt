@@ -6,6 +6,7 @@ pfsi_add_gtest(test_fluid_solver SOURCES PspgElementTest.cpp PspgSolverTest.cpp 
 pfsi_add_gtest(test_fluid_slip SOURCES FreeSlipMovingWallTest.cpp LIBS pfsi_fluid LABELS "unit;fluid")
 pfsi_add_gtest(test_fluid_energy SOURCES EnergyTest.cpp LIBS pfsi_fluid LABELS "unit;fluid")
 pfsi_add_gtest(test_fluid_budget SOURCES BudgetTest.cpp LIBS pfsi_fluid LABELS "unit;fluid")
+pfsi_add_gtest(test_fluid_compressible SOURCES CompressibleTest.cpp LIBS pfsi_fluid LABELS "unit;fluid")
 if(TARGET pfsi_fluid_participant)
   pfsi_add_gtest(test_fluid_participant SOURCES FluidParticipantTest.cpp LIBS pfsi_fluid_participant LABELS "unit;fluid")
 endif()
@@ -24,3 +25,7 @@ target_compile_definitions(test_fluid_cases PRIVATE PFSI_SOURCE_DIR="${PROJECT_S
 pfsi_add_gtest(test_fluid_scheme_cases SOURCES FractionalStepCasesTest.cpp LIBS pfsi_fluid LABELS "integration;fluid"
                TIMEOUT 300)
 target_compile_definitions(test_fluid_scheme_cases PRIVATE PFSI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The compressible body's oracles (issue 16): 1D shock, flat-ended block, pseudo-bird peaks; about 40 s.
+pfsi_add_gtest(test_fluid_compressible_cases SOURCES CompressibleCasesTest.cpp LIBS pfsi_fluid
+               LABELS "integration;fluid" TIMEOUT 300)
+target_compile_definitions(test_fluid_compressible_cases PRIVATE PFSI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
