@@ -58,12 +58,13 @@ TIME_KEYS_POSITIVE = ["dt_min", "dt_max", "output_interval"]
 KNOWN_SOLVERS = {"fluid": ["fluid_pfem", "mock_fluid"], "structure": ["solid_fem", "mock_structure"]}
 DEFAULT_SOLVER = {"fluid": "fluid_pfem", "structure": "solid_fem"}
 COMPONENT_OF_ROLE = {"fluid": "fluid", "structure": "solid"}
-EFFECTS = ["gravity", "viscosity", "surface_pressure", "deformable_structure", "plasticity"]
+EFFECTS = ["gravity", "viscosity", "surface_pressure", "compressibility", "deformable_structure", "plasticity"]
 # What the scene must contain for an effect to be on (used in the message when an override asks for it).
 EFFECT_SOURCE = {
     "gravity": "a non-zero fluid.gravity",
     "viscosity": "a body with viscosity > 0",
     "surface_pressure": "a non-zero fluid.surface_pressure",
+    "compressibility": "a fluid body with an eos",
     "deformable_structure": "a structure section",
     "plasticity": "a plastic structure material (yield_stress > 0 or a plastic/J2 type)",
 }
@@ -229,6 +230,8 @@ def effects_from_content(scene):
         "gravity": fluid is not None and nonzero(fluid.get("gravity")),
         "viscosity": any(is_number(v) and v > 0 for s in bodies for v in find_values(s, "viscosity")),
         "surface_pressure": fluid is not None and nonzero(fluid.get("surface_pressure")),
+        "compressibility": fluid is not None and any(isinstance(b, dict) and "eos" in b
+                                                     for b in (fluid.get("bodies") or [])),
         "deformable_structure": structure is not None,
         "plasticity": structure is not None and has_plastic_material(structure),
     }
