@@ -34,6 +34,23 @@ class Oracles(unittest.TestCase):
         scene = loadCase("hydrostatic_column.json")
         self.assertAlmostEqual(oracles.hydrostaticPressure(scene, "bottom"), 3924.0, delta=1e-9)
 
+    def testHugoniotPressureIsTheRankineHugoniotStateOfTheEos(self):
+        # Tait K0 = 2.199 GPa, K0' = 7, rho0 1000, 100 m/s: P_H = 168.25 MPa (docs/fluid.md "Compressibility"), and
+        # the mass and momentum jumps hold: p(rho1) = rho0 u_s v with rho1 = rho0 u_s / (u_s - v).
+        scene = loadCase("study_block_compressible.json")
+        ph = oracles.hugoniotPressure(scene)
+        self.assertAlmostEqual(ph / 1e6, 168.2528, delta=1e-3)
+        us = ph / (1000 * 100)
+        rho1 = 1000 * us / (us - 100)
+        self.assertAlmostEqual(2.199e9 / 7 * ((rho1 / 1000) ** 7 - 1), ph, delta=1e-6 * ph)
+        # Murnaghan B, gamma is the same law with K0 = B gamma; the normal speed along fluid.target.normal.
+        scene["fluid"]["bodies"][0]["eos"] = {"type": "murnaghan", "B": 2.199e9 / 7, "gamma": 7}
+        self.assertAlmostEqual(oracles.hugoniotPressure(scene), ph, delta=1e-6 * ph)
+        scene["fluid"]["target"]["normal"] = [math.cos(math.radians(60)), -math.sin(math.radians(60))]
+        self.assertLess(oracles.hugoniotPressure(scene), ph)
+        with self.assertRaisesRegex(oracles.StudyError, "fluid.bodies.0..eos"):
+            oracles.exactValue(loadCase("study_bird_rigid_plate.json"), "hugoniot")
+
     def testUnknownOracleNamesTheField(self):
         with self.assertRaisesRegex(oracles.StudyError, "study.oracle"):
             oracles.exactValue({}, "wilbeck")

@@ -70,8 +70,44 @@ def hydrostaticPressure(scene, probeName):
     raise StudyError(f"study.probe: no probe named {probeName!r} in fluid.probes")
 
 
+def hugoniotPressure(scene):
+    """Hugoniot (shock) pressure of a compressible first body stopped by a wall: the Rankine-Hugoniot state of its
+    EOS (docs/fluid.md "Compressibility"), rho0 u_s = rho1 (u_s - v), p(rho1) = P_H = rho0 u_s v, with
+    p(rho) = K0/K0' ((rho/rho0)^K0' - 1) (tait; murnaghan: K0 = B gamma, K0' = gamma) and v the speed along
+    fluid.target.normal (default: the full speed) (Pa)."""
+    body = firstBody(scene)
+    eos = body.get("eos")
+    if not isinstance(eos, dict):
+        raise StudyError("fluid.bodies[0].eos: the hugoniot oracle needs a compressible body")
+    if eos.get("type") == "murnaghan":
+        kp = float(eos["gamma"])
+        k0 = float(eos["B"]) * kp
+    else:
+        k0, kp = float(eos["K0"]), float(eos["K0_prime"])
+    rho0 = float(body["density"])
+    v = speed(body)
+    normal = scene.get("fluid", {}).get("target", {}).get("normal")
+    if normal:
+        n = math.hypot(float(normal[0]), float(normal[1]))
+        vx, vy = body.get("velocity", [0.0, 0.0])
+        v = abs(float(vx) * float(normal[0]) + float(vy) * float(normal[1])) / n
+    lo, hi = 1.0 + 1e-12, 2.0
+
+    def excess(mu):
+        return k0 / kp * (mu ** kp - 1.0) - rho0 * v * v * mu / (mu - 1.0)
+
+    while excess(hi) < 0 and hi < 1e3:
+        hi = 1.0 + 2.0 * (hi - 1.0)
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if excess(mid) < 0 else (lo, mid)
+    mu = 0.5 * (lo + hi)
+    return rho0 * v * v * mu / (mu - 1.0)
+
+
 ORACLES = {
     "impulse": "m v",
+    "hugoniot": "P_H (Rankine-Hugoniot of the EOS)",
     "jet_force": "rho W v^2",
     "stagnation_pressure": "rho v^2 / 2",
     "hydrostatic": "rho g (H - y)",
@@ -91,6 +127,8 @@ def exactValue(scene, oracle, probe=None):
         if not probe:
             raise StudyError("study.probe: the hydrostatic oracle needs a probe name")
         return hydrostaticPressure(scene, probe)
+    if oracle == "hugoniot":
+        return hugoniotPressure(scene)
     if oracle == "richardson":
         return None
     raise StudyError(f"study.oracle: got {oracle!r}, expected one of {', '.join(ORACLES)}")
