@@ -24,9 +24,11 @@ namespace pfsi::fluid {
 
 /// Density and viscosity of one fluid body (and its EOS: compressible bodies, docs/fluid.md "Compressibility").
 struct FluidProperties {
-  double density = 1000;  ///< kg/m^3 (a compressible body's element: the mean of its fluid nodes' rho(p))
-  double viscosity = 0;   ///< Pa s
-  Eos eos;                ///< K0 = 0: incompressible
+  FluidProperties(double density_ = 1000, double viscosity_ = 0, const Eos& eos_ = {})
+      : density(density_), viscosity(viscosity_), eos(eos_) {}
+  double density;  ///< kg/m^3 (a compressible body's element: the mean of its fluid nodes' rho(p))
+  double viscosity;  ///< Pa s
+  Eos eos;           ///< K0 = 0: incompressible
 };
 
 /// How the coupled (v, p) system of a Picard iteration is solved (scene `fluid.scheme`, docs/fluid.md).

@@ -68,7 +68,7 @@ TEST(Eos, HugoniotSatisfiesTheJumpConditionsAndTheWaterFit) {
   }
   // Weak shock: u_s -> c0 + (K0' + 1)/4 v (the Tait Hugoniot's slope at v -> 0).
   EXPECT_NEAR(eosHugoniot(e, 1).shockSpeed, 1483 + 2.0 * 1, 0.01);
-  // The water fit u_s = c0 + 2 v of ../shared numbers (168 MPa at 100 m/s) within 0.5 %.
+  // The water fit u_s = c0 + 2 v of docs/references.md §2 (168 MPa at 100 m/s) within 0.5 %.
   EXPECT_NEAR(eosHugoniot(e, 100).pressure, 1000 * (1483 + 200) * 100, 0.005 * 1.683e8);
 }
 

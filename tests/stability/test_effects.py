@@ -165,13 +165,22 @@ class ContradictoryEffects(unittest.TestCase):
         self.assertIn("effects.deformable_structure: switched off", str(raised.exception))
 
     def test_an_unknown_or_non_boolean_effect_is_bad_input(self):
-        for effects, field in (({"compressibility": False}, "effects.compressibility"),
-                               ({"gravity": 0}, "effects.gravity")):
+        for effects, field in (({"shock": False}, "effects.shock"),
+                               ({"gravity": 0}, "effects.gravity"),
+                               ({"compressibility": True}, "effects.compressibility")):
             content = self.panel()
             content["effects"] = effects
             with self.assertRaises(launcher.BadInput) as raised:
                 launcher.compute_effects(content)
             self.assertTrue(str(raised.exception).startswith(field), str(raised.exception))
+
+    def test_a_body_with_an_eos_turns_compressibility_on(self):
+        content = self.panel()
+        self.assertNotIn("compressibility", launcher.compute_effects(content))
+        content["fluid"]["bodies"][0]["eos"] = {"type": "tait", "K0": 2.199e9, "K0_prime": 7.0}
+        self.assertIn("compressibility", launcher.compute_effects(content))
+        content["effects"] = {"compressibility": False}
+        self.assertNotIn("compressibility", launcher.compute_effects(content))
 
     def test_an_elastic_material_is_no_plasticity(self):
         content = self.panel()
