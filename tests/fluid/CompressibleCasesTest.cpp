@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 
@@ -32,12 +33,23 @@ struct CaseRun {
   const std::vector<double>& operator[](const std::string& c) const { return history.at(c); }
 };
 
-CaseRun run(const Json& scene, const std::string& tag) {
-  const std::string dir = (std::filesystem::temp_directory_path() / ("pfsi_compressible_" + tag)).string();
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+std::string folder(const std::string& tag) {
+  return (std::filesystem::temp_directory_path() / ("pfsi_compressible_" + tag)).string();
+}
+
+std::string readText(const std::string& path) {
+  std::ifstream f(path);
+  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+CaseRun run(const Json& scene, const std::string& tag, const RestartOptions& restart = {}, bool fresh = true) {
+  const std::string dir = folder(tag);
+  if (fresh) {
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+  }
   CaseRun out;
-  out.exitCode = runStandalone(readFluidScene(scene), dir);
+  out.exitCode = runStandalone(readFluidScene(scene), dir, restart);
   out.summary = readJsonFile(dir + "/summary_fluid.json");
   std::ifstream csv(dir + "/history_fluid.csv");
   std::string line, cell;
@@ -206,4 +218,26 @@ TEST(CompressibleCase, PseudoBirdHugoniotPeakAt100And200MetresPerSecondAndAt30De
                 r.summary["acoustic_cfl_steps"].get<long long>(), r.summary["steps"].get<long long>());
     EXPECT_NEAR(peak, ph, 0.10 * ph) << v.base << " at " << v.speed << " m/s";
   }
+}
+
+TEST(CompressibleCase, RestartInsideTheShockPhaseIsBitIdentical) {
+  // The loop's shock state (the pending onset, the acoustic step count) is in the checkpoint: a run stopped at 12 us
+  // (after the first contact's redone step, while the acoustic limit holds) and continued from its last checkpoint
+  // writes the same history as one run.
+  Json scene = loadCase("shock_column.json");
+  scene["time"]["end"] = 3e-5;
+  const CaseRun whole = run(scene, "restart_whole");
+  ASSERT_EQ(whole.exitCode, 0);
+  Json first = scene;
+  first["time"]["end"] = 1.2e-5;
+  RestartOptions every;
+  every.checkpointEvery = 1;
+  ASSERT_EQ(run(first, "restart_split", every).exitCode, 0);
+  RestartOptions resume;
+  resume.restart = folder("restart_split") + "/checkpoints";
+  const CaseRun continued = run(scene, "restart_split", resume, false);
+  ASSERT_EQ(continued.exitCode, 0);
+  EXPECT_EQ(readText(folder("restart_whole") + "/history_fluid.csv"), readText(folder("restart_split") + "/history_fluid.csv"));
+  EXPECT_EQ(whole.summary["acoustic_cfl_steps"], continued.summary["acoustic_cfl_steps"]);
+  EXPECT_EQ(whole.summary["dt_cuts"], continued.summary["dt_cuts"]);
 }
