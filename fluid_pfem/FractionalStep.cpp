@@ -97,7 +97,7 @@ bool PressureSplit::setup(const RowMatrixView& K, const std::vector<char>& isPre
     // exact for an inviscid step (A = A_d) with D = G^T, and at a weak free surface it holds the boundary part of
     // the pressure gradient that the compact Laplacian misses. Values of K's blocks as they are now.
     splitBlocks(K, *predictorDiagonal);
-    buildSchurLaplacian(K, x, triangles, elementDensity, nodePressure, dt, wideNodes, wideUnknowns);
+    buildSchurLaplacian(K, x, triangles, elementDensity, nodePressure, dt, wideNodes, wideUnknowns, boundaryDiagonal);
   } else {
     buildCompactLaplacian(x, triangles, elementDensity, nodePressure, dt, boundaryDiagonal);
   }
@@ -159,7 +159,8 @@ void PressureSplit::buildSchurLaplacian(const RowMatrixView& K, const std::vecto
                                         const std::vector<std::array<int, 3>>& triangles,
                                         const std::vector<double>& elementDensity,
                                         const std::vector<int>& nodePressure, double dt,
-                                        const std::vector<char>& wideNodes, const std::vector<char>& wideUnknowns) {
+                                        const std::vector<char>& wideNodes, const std::vector<char>& wideUnknowns,
+                                        const std::vector<double>& extraDiagonal) {
   // P = C + G_w^T A_d^-1 G_w + S_w: C the compact Laplacian of the elements not wholly made of wide nodes, G_w the
   // gradient's rows of the wide velocity unknowns, S_w = -K_pp symmetrized between wide pressures (the lumped
   // Schur complement: every unknown wide, no C). Built column by column from the blocks' rows and the elements
@@ -288,6 +289,10 @@ void PressureSplit::buildSchurLaplacian(const RowMatrixView& K, const std::vecto
         }
       }
     }
+    // The extra diagonal at a pressure whose S is not K's (a compressible body's lumped A/(3 K dt), PspgSolver).
+    if (!widePressure[j] && !extraDiagonal.empty() && pressureNode[j] >= 0 &&
+        static_cast<std::size_t>(pressureNode[j]) < extraDiagonal.size())
+      compact[position[j]] += extraDiagonal[static_cast<std::size_t>(pressureNode[j])];
     // S_w between wide pressures.
     if (widePressure[j])
       for (int q = m_ppOuter[j]; q < m_ppOuter[j + 1]; ++q) {

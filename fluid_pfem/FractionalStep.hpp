@@ -90,7 +90,8 @@ class PressureSplit {
   /// `boundaryDiagonal` (per node, optional): added to P's diagonal at the node's pressure unknown (the weak surface
   /// pressure's boundary part of the Schur complement, docs/fluid.md "Mass"). With `predictorDiagonal` (A_d per
   /// unknown, K's current values) P is instead the Schur complement of the lumped-inertia system,
-  /// G^T A_d^-1 G + S from K's blocks (wider stencil, exact for an inviscid step; `boundaryDiagonal` unused); with
+  /// G^T A_d^-1 G + S from K's blocks (wider stencil, exact for an inviscid step; `boundaryDiagonal` then enters
+  /// only at the pressures whose S is not taken from K, the hybrid's compact ones); with
   /// `wideNodes` (per node) and `wideUnknowns` (per unknown: the velocity and pressure unknowns of those nodes) too,
   /// the hybrid: those terms for the wide unknowns only, plus the compact Laplacian of the elements not wholly made
   /// of wide nodes (PspgSolver: the free surface and its first ring).
@@ -144,11 +145,12 @@ class PressureSplit {
                            const std::vector<std::array<int, 3>>& triangles, const std::vector<double>& elementDensity,
                            const std::vector<int>& nodePressure, double dt, const std::vector<char>* skipNodes) const;
   /// m_laplacian = the (hybrid) lumped Schur complement from K's blocks (setup()'s `predictorDiagonal` branch;
-  /// splitBlocks() done): every unknown wide when `wideUnknowns` is empty.
+  /// splitBlocks() done): every unknown wide when `wideUnknowns` is empty; `extraDiagonal` (per node, optional) added
+  /// at the pressures that are not wide.
   void buildSchurLaplacian(const RowMatrixView& K, const std::vector<Vec2>& x,
                            const std::vector<std::array<int, 3>>& triangles, const std::vector<double>& elementDensity,
                            const std::vector<int>& nodePressure, double dt, const std::vector<char>& wideNodes,
-                           const std::vector<char>& wideUnknowns);
+                           const std::vector<char>& wideUnknowns, const std::vector<double>& extraDiagonal);
   // buildSchurLaplacian()'s work arrays (kept: no allocation per step once sized).
   std::vector<char> m_wideVelocity, m_widePressure;
   std::vector<int> m_ppOuter, m_ppInner, m_stamp, m_position, m_schurOuter, m_schurInner, m_pressureNode,

@@ -576,6 +576,18 @@ bool PspgSolver::solveSplit(const Particles& particles, const FluidMesh& mesh, c
         if (lumpedArea[a] > 0)
           boundaryDiagonal[a] = dt * normalLength[a].squaredNorm() / lumpedDensity[a];  // (dt/rho) |nL|^2 / A_b
     }
+    if (m_compressible) {
+      // Compressible bodies: the pressure-rate term's lumped diagonal A/(3 K dt) (CompressibleTerms), which the
+      // compact Laplacian lacks, at every node of their elements (the split adds it where P is not taken from K).
+      if (boundaryDiagonal.empty()) boundaryDiagonal.assign(particles.size(), 0.0);
+      for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
+        if (!m_elementProperties[e].eos.compressible()) continue;
+        const auto& t = mesh.triangles[e];
+        const double area = std::abs(signedArea(x[t[0]], x[t[1]], x[t[2]])) / 3;
+        for (int a : t)
+          boundaryDiagonal[a] += area / (dt * eosBulkModulus(m_elementProperties[e].eos, m_pressureIterate[a]));
+      }
+    }
     std::vector<char> wideNodes, wideUnknowns;
     if (settings.splitPreconditioner == SplitPreconditioner::SurfaceSchur) {
       wideNodes.assign(particles.size(), 0);
