@@ -13,6 +13,7 @@ target_compile_options(pfsi_fluid_cgal PRIVATE -ffp-contract=off)
 add_library(pfsi_fluid STATIC
   $<TARGET_OBJECTS:pfsi_fluid_cgal>
   Particles.cpp
+  BoundaryTracking.cpp
   Shapes.cpp
   PspgElement.cpp
   PspgSolver.cpp

@@ -119,6 +119,7 @@ void FluidRecorder::recordStep(const FluidSimulation& sim, const StepReport& rep
   m_areaCorrection += report.remeshStats.areaCorrection;
   m_areaDropped += report.remeshStats.areaDropped;
   m_correctionMomentum += m_density * report.remeshStats.correctionMomentum;
+  m_remeshBudget += report.remeshStats.budget;
   row.push_back(m_initial.area > 0 ? m_areaCorrection / m_initial.area : 0);
   row.push_back(report.remeshStats.added);
   row.push_back(report.remeshStats.removed);
@@ -203,6 +204,22 @@ Json FluidRecorder::metrics() const {
   // The momentum the correction's displacement made (the mesh's lumped momentum after it less before; mean density).
   m["area_correction_momentum"] = {m_correctionMomentum.x(), m_correctionMomentum.y()};
   m["area_correction_momentum_normal"] = m_correctionMomentum.dot(m_normal);
+  // Per remeshing operation: area made and lost (over A0) and lumped momentum made (N s/m, mean density).
+  {
+    Json budget;
+    const double a0 = m_initial.area > 0 ? m_initial.area : 1.0;
+    for (int k = 0; k < static_cast<int>(PatchKind::Count); ++k) {
+      Json op;
+      op["made"] = m_remeshBudget.made[k] / a0;
+      op["lost"] = m_remeshBudget.lost[k] / a0;
+      op["momentum"] = {m_density * m_remeshBudget.momentum[k].x(), m_density * m_remeshBudget.momentum[k].y()};
+      budget[patchKindName(static_cast<PatchKind>(k))] = op;
+    }
+    budget["net"] = m_remeshBudget.net() / a0;
+    budget["patches_kept_as_before"] = m_remeshBudget.reverted;
+    budget["area_kept_from_changing"] = m_remeshBudget.revertedArea / a0;
+    m["remesh_budget"] = budget;
+  }
   m["fluid_mass_initial"] = m_initial.mass;
   m["fluid_mass_final"] = m_last.mass;
   m["mass_drift"] = m_initial.mass > 0 ? m_last.mass / m_initial.mass - 1 : 0.0;
@@ -290,6 +307,14 @@ void FluidRecorder::archive(Archive& a) {
   a.io("recorder.area_correction", m_areaCorrection);
   a.io("recorder.area_dropped", m_areaDropped);
   a.io("recorder.correction_momentum", m_correctionMomentum);
+  for (int k = 0; k < static_cast<int>(PatchKind::Count); ++k) {
+    const std::string name = std::string("recorder.remesh_budget.") + patchKindName(static_cast<PatchKind>(k));
+    a.io(name + ".made", m_remeshBudget.made[k]);
+    a.io(name + ".lost", m_remeshBudget.lost[k]);
+    a.io(name + ".momentum", m_remeshBudget.momentum[k]);
+  }
+  a.io("recorder.remesh_budget.reverted", m_remeshBudget.reverted);
+  a.io("recorder.remesh_budget.reverted_area", m_remeshBudget.revertedArea);
   a.io("recorder.density", m_density);
   a.io("recorder.impulse", m_impulse);
   a.io("recorder.force_peak", m_forcePeak);

@@ -91,7 +91,8 @@ void readRemesh(const JsonView& fluid, FluidScene& s) {
   if (!remesh) return;
   remesh->allowOnly({"add_area_factor", "remove_distance_factor", "wall_distance_factor", "add_remove", "domain",
                      "add_density_factor", "add_distance_factor", "domain_memory", "conserve_area", "conserve_area_weights", "conserve_area_regularization", "split_contact_triangles",
-                     "contact_alpha", "contact_distance_factor", "contact_closing_factor"});
+                     "contact_alpha", "contact_distance_factor", "contact_closing_factor", "track_boundary",
+                     "release_alpha"});
   s.remesh.addAreaFactor = remesh->number("add_area_factor", s.remesh.addAreaFactor, Range::open(0, 10));
   s.remesh.removeDistanceFactor =
       remesh->number("remove_distance_factor", s.remesh.removeDistanceFactor, Range::open(0, 1));
@@ -105,6 +106,8 @@ void readRemesh(const JsonView& fluid, FluidScene& s) {
   s.remesh.contactClosingFactor =
       remesh->number("contact_closing_factor", s.remesh.contactClosingFactor, Range::closed(0, 10));
   s.remesh.domainMemory = remesh->boolean("domain_memory", s.remesh.domainMemory);
+  s.remesh.trackBoundary = remesh->boolean("track_boundary", s.remesh.trackBoundary);
+  s.remesh.releaseAlpha = remesh->number("release_alpha", s.remesh.releaseAlpha, Range::closed(1, 100));
   s.remesh.conserveArea = remesh->boolean("conserve_area", s.remesh.conserveArea);
   s.remesh.splitContactTriangles = remesh->boolean("split_contact_triangles", s.remesh.splitContactTriangles);
   s.remesh.conserveMomentum =

@@ -11,6 +11,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <utility>
 
@@ -182,6 +183,8 @@ struct Workspace {
   std::vector<Vec2> gradient;       ///< area gradient at the boundary nodes (conserveArea)
   std::vector<double> weight;       ///< displacement weight phi_i of the boundary nodes (conserveArea)
   std::vector<Vec2> effective;      ///< effective velocity / V of the boundary nodes (conserveMomentum)
+  PreviousMesh previous;            ///< the previous mesh by tags (remeshing budget, boundary tracking)
+  std::vector<std::array<int, 3>> rejected;  ///< alpha-rejected Delaunay faces next to a kept one (ledger)
 };
 
 /// Sorted tags of a triangle, the key of the previous-step lookup.
@@ -477,7 +480,8 @@ double contactGap(const Particles& particles, int a, int b, int c, double lookah
 int extractMesh(const Particles& particles, Delaunay& dt, const RemeshSettings& settings,
                 const std::vector<bool>& previousSurface,
                 const std::vector<std::array<std::int64_t, 3>>& previousSurfaceTriangles,
-                const PreviousDomain& previousDomain, FluidMesh& mesh, RemeshStats& stats, double stepDt) {
+                const PreviousDomain& previousDomain, FluidMesh& mesh, RemeshStats& stats, double stepDt,
+                std::vector<std::array<int, 3>>& rejectedNextToMesh) {
   enum : int { WallOnly = -1, Rejected = 0, Kept = 1, Filled = 2 };
   const std::size_t n = particles.size();
   mesh.clear();
@@ -544,6 +548,17 @@ int extractMesh(const Particles& particles, Delaunay& dt, const RemeshSettings& 
       f->info() = Filled;
       ++filled;
       stats.filledArea += std::abs(signedArea(particles.x[node(f, 0)], particles.x[node(f, 1)], particles.x[node(f, 2)]));
+    }
+  }
+  rejectedNextToMesh.clear();
+  for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
+    if (f->info() != Rejected) continue;
+    for (int k = 0; k < 3; ++k) {
+      const auto nb = f->neighbor(k);
+      if (!dt.is_infinite(nb) && nb->info() >= Kept) {
+        rejectedNextToMesh.push_back({node(f, 0), node(f, 1), node(f, 2)});
+        break;
+      }
     }
   }
   for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
@@ -735,6 +750,12 @@ RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& 
     for (double hi : particles.h) hMax = std::max(hMax, hi);
     ws.previousDomain.build(particles, mesh, hMax);
   }
+  if (haveMesh) {
+    ws.previous.record(particles, mesh);
+    std::int64_t nextTag = 0;
+    for (std::int64_t t : particles.tag) nextTag = std::max(nextTag, t + 1);
+    ws.previous.setFirstNewTag(nextTag);
+  }
   std::pair<int, int> added{0, 0};
   ws.nodeArea.clear();
   if (settings.addRemoveNodes && haveMesh) added = addNodes(particles, mesh, settings, ws);
@@ -748,7 +769,24 @@ RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& 
   stats.droppedOutside = flagOutside(particles, settings, ws.remove);
   for (std::size_t i = 0; i < std::min(n, ws.nodeArea.size()); ++i)
     if (ws.remove[i]) stats.areaDropped += ws.nodeArea[i];
+  if (haveMesh)
+    for (std::size_t i = 0; i < n; ++i)
+      if (ws.remove[i]) ws.previous.markLeaving(particles.tag[i], true);
   if (settings.addRemoveNodes) stats.removed = flagTooClose(particles, ws.surface, settings, ws.grid, ws.remove, ws.nodeArea, stats.absorbed);
+  if (settings.trackBoundary && haveMesh) {
+    // Flying nodes that would reach a wall within the step (their path crosses a wall segment, with a margin of the
+    // wall distance) are taken by it now (BoundaryTracking.hpp).
+    std::vector<bool> meshed(n, true);
+    for (std::size_t i = 0; i < mesh.inMesh.size() && i < n; ++i) meshed[i] = mesh.inMesh[i];
+    double hMax = 0;
+    for (double hi : particles.h) hMax = std::max(hMax, hi);
+    stats.removed += flagFlyersReachingWalls(particles, meshed, dt, settings.wallDistanceFactor * hMax, ws.remove);
+  }
+  if (haveMesh && stats.removed > 0)
+    for (std::size_t i = 0; i < n; ++i)
+      if (ws.remove[i] && isFinite(particles.x[i]) && (particles.x[i].array() >= settings.domainMin.array()).all() &&
+          (particles.x[i].array() <= settings.domainMax.array()).all())
+        ws.previous.markLeaving(particles.tag[i], false);
   if (stats.removed + stats.droppedOutside > 0) {
     if (!stats.absorbed.empty()) {
       std::vector<int> newIndex(n, -1);
@@ -779,7 +817,21 @@ RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& 
 
   start = std::chrono::steady_clock::now();
   stats.voidsFilled = extractMesh(particles, ws.triangulation, settings, ws.surface, ws.surfaceTriangles,
-                                  ws.previousDomain, mesh, stats, dt);
+                                  ws.previousDomain, mesh, stats, dt, ws.rejected);
+  if (haveMesh) {
+    TrackingRule rule;
+    rule.enabled = settings.trackBoundary;
+    rule.contactDistance = settings.contactDistanceFactor > 0 ? settings.contactDistanceFactor : 0.2;
+    rule.lookahead = settings.contactClosingFactor * dt;
+    rule.releaseAlpha = settings.releaseAlpha;
+    rule.tearAlpha = 2.0 * settings.releaseAlpha;
+    rule.ledger = settings.trackBoundary && !settings.conserveArea;
+    rule.keepMomentum = settings.trackBoundary && !std::getenv("PFSI_NOMOM");
+    // The ledger's target: the previous area less what leaves the domain less what earlier remeshes left owed.
+    rule.owed = areaOwed + stats.areaDropped;
+    stats.budget = ws.previous.compare(particles, mesh, rule, ws.rejected);
+    if (rule.ledger) stats.areaOwed = stats.budget.excess;
+  }
   stats.alphaShapeSeconds = secondsSince(start);
   stats.areaUncorrected = meshArea(particles, mesh);
   if (settings.conserveArea && haveMesh && stats.areaBefore > 0) {

@@ -12,6 +12,7 @@
 // wall segment. Fluid nodes are kept off wall particles and wall segments (removed closer than
 // wallDistanceFactor * h) so that they cannot leak through a wall.
 
+#include "fluid_pfem/BoundaryTracking.hpp"
 #include "fluid_pfem/Particles.hpp"
 
 namespace pfsi::fluid {
@@ -48,6 +49,12 @@ struct RemeshSettings {
   /// exceeds 0.85 alpha h at its centroid, before the alpha test drops it (docs/fluid-remeshing.md). Off by default.
   bool splitContactTriangles = false;
   double conserveMomentumRegularization = 1e-6;
+  /// Boundary tracking (docs/conservation.md; BoundaryTracking.hpp TrackingRule): a change of the fluid domain at
+  /// fixed nodes is accepted only as a measured contact (gap <= contactDistanceFactor h, 0.2 when that is 0, now or
+  /// over contactClosingFactor dt) or a release (a previous face stretched past releaseAlpha h or inverting);
+  /// otherwise the previous faces are kept. Off by default.
+  bool trackBoundary = false;
+  double releaseAlpha = 2.0;
   Vec2 domainMin{-1e30, -1e30};     ///< particles leaving this box are dropped
   Vec2 domainMax{1e30, 1e30};
 };
@@ -82,6 +89,9 @@ struct RemeshStats {
   /// correction's displacement made, m^3/s (times the density: N s/m).
   Vec2 correctionMomentum{0, 0};
   std::vector<WallAbsorption> absorbed;  ///< momentum of the fluid nodes removed at walls, for the wall reactions
+  /// Area and lumped momentum (per unit density) made by each remeshing operation, before any conserveArea
+  /// correction (BoundaryTracking.hpp); empty without a previous mesh.
+  RemeshBudget budget;
 };
 
 /// Remesh in place: may add and remove fluid particles (never wall particles), rebuilds `mesh`. `dt` is the coming
