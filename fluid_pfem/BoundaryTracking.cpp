@@ -4,8 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include <cstdio>
 #include <numeric>
 #include <utility>
 
@@ -60,39 +58,6 @@ class TagIndex {
 };
 
 }  // namespace
-
-const char* patchKindName(PatchKind kind) {
-  switch (kind) {
-    case PatchKind::Leaving: return "leaving_domain";
-    case PatchKind::Removal: return "node_removal";
-    case PatchKind::Insertion: return "node_insertion";
-    case PatchKind::WallJoin: return "wall_contact_made";
-    case PatchKind::WallRelease: return "wall_contact_released";
-    case PatchKind::FluidJoin: return "alpha_joins";
-    case PatchKind::FluidDrop: return "alpha_drops";
-    case PatchKind::Count: break;
-  }
-  return "?";
-}
-
-RemeshBudget::RemeshBudget() { momentum.fill(Vec2::Zero()); }
-
-RemeshBudget& RemeshBudget::operator+=(const RemeshBudget& other) {
-  for (int k = 0; k < kKinds; ++k) {
-    made[k] += other.made[k];
-    lost[k] += other.lost[k];
-    momentum[k] += other.momentum[k];
-  }
-  reverted += other.reverted;
-  revertedArea += other.revertedArea;
-  return *this;
-}
-
-double RemeshBudget::net() const {
-  double sum = 0;
-  for (int k = 0; k < kKinds; ++k) sum += made[k] + lost[k];
-  return sum;
-}
 
 void PreviousMesh::record(const Particles& particles, const FluidMesh& mesh) {
   m_faces.clear();
@@ -381,86 +346,17 @@ RemeshBudget PreviousMesh::compare(Particles& particles, FluidMesh& mesh, const 
     double excessNow = rule.owed;
     for (const Patch& p : patches)
       if (!p.revert) excessNow += p.net;
-    const double scale = 1e-9 * std::max(1.0, std::abs(rule.owed));
     std::vector<bool> touched(particles.size(), false);  // vertices of given-back faces
     for (int k = 0; k < nOld; ++k)
       if (patches[patchOf[k]].revert)
         for (std::int64_t tag : m_faces[static_cast<std::size_t>(oldChanged[k])].ccw)
           if (const int v = index(tag); v >= 0) touched[v] = true;
-    const auto faceArea = [&](const std::array<int, 3>& t) { return signedArea(particles.x[t[0]], particles.x[t[1]], particles.x[t[2]]); };
-    const auto faceMomentum = [&](const std::array<int, 3>& t) {
-      return Vec2(faceArea(t) / 3.0 * (particles.v[t[0]] + particles.v[t[1]] + particles.v[t[2]]));
-    };
-    bool changed = false;
-    if (excessNow < -scale && !rejected.empty()) {
-      std::vector<std::pair<double, int>> order;
-      for (std::size_t e = 0; e < rejected.size(); ++e) {
-        const auto& t = rejected[e];
-        if (touched[t[0]] || touched[t[1]] || touched[t[2]] || !(faceArea(t) > 0)) continue;
-        order.emplace_back(circumradius(particles.x[t[0]], particles.x[t[1]], particles.x[t[2]]) / hMean(t[0], t[1], t[2]),
-                           static_cast<int>(e));
-      }
-      std::sort(order.begin(), order.end());
-      for (const auto& [radius, e] : order) {
-        if (radius > rule.tearAlpha) break;
-        const auto& t = rejected[static_cast<std::size_t>(e)];
-        const double area = faceArea(t);
-        if (!(std::abs(excessNow + area) < std::abs(excessNow))) continue;
-        excessNow += area;
-        ledgerArea += area;
-        ledgerMomentum += faceMomentum(t);
-        mesh.triangles.push_back(t);
-        changed = true;
-      }
-    } else if (excessNow > scale) {
-      std::vector<int> faces(particles.size(), 0);
-      for (const auto& t : mesh.triangles)
-        for (int v : t) ++faces[v];
-      std::vector<std::pair<double, int>> order;
-      for (std::size_t e = 0; e < mesh.triangles.size(); ++e) {
-        const auto& t = mesh.triangles[e];
-        if (particles.isWall(t[0]) || particles.isWall(t[1]) || particles.isWall(t[2])) continue;
-        if (!(mesh.freeSurface[t[0]] || mesh.freeSurface[t[1]] || mesh.freeSurface[t[2]])) continue;
-        if (touched[t[0]] || touched[t[1]] || touched[t[2]]) continue;
-        order.emplace_back(-circumradius(particles.x[t[0]], particles.x[t[1]], particles.x[t[2]]) / hMean(t[0], t[1], t[2]),
-                           static_cast<int>(e));
-      }
-      std::sort(order.begin(), order.end());
-      std::vector<bool> drop(mesh.triangles.size(), false);
-      // Only faces with a boundary edge (the free surface): an interior face's removal would open a hole.
-      std::vector<std::pair<int, int>> directed;
-      for (const auto& t : mesh.triangles)
-        for (int k = 0; k < 3; ++k) directed.emplace_back(t[k], t[(k + 1) % 3]);
-      std::sort(directed.begin(), directed.end());
-      for (const auto& [negRadius, e] : order) {
-        if (-negRadius < rule.dropAlpha) break;
-        const auto& t = mesh.triangles[static_cast<std::size_t>(e)];
-        bool onBoundary = false;
-        for (int k = 0; k < 3; ++k)
-          onBoundary = onBoundary || !std::binary_search(directed.begin(), directed.end(), std::make_pair(t[(k + 1) % 3], t[k]));
-        if (!onBoundary || faces[t[0]] < 2 || faces[t[1]] < 2 || faces[t[2]] < 2) continue;
-        const double area = faceArea(t);
-        if (!(std::abs(excessNow - area) < std::abs(excessNow))) continue;
-        excessNow -= area;
-        ledgerArea -= area;
-        ledgerMomentum -= faceMomentum(t);
-        drop[static_cast<std::size_t>(e)] = true;
-        for (int v : t) --faces[v];
-        changed = true;
-      }
-      if (changed) {
-        std::vector<std::array<int, 3>> kept;
-        for (std::size_t e = 0; e < mesh.triangles.size(); ++e)
-          if (!drop[e]) kept.push_back(mesh.triangles[e]);
-        mesh.triangles.swap(kept);
-      }
-    }
-    if (changed) rebuildMeshFlags(particles, mesh);
+    settleLedger(particles, mesh, touched, rejected, rule, excessNow, ledgerArea, ledgerMomentum);
   }
   // Momentum: each accepted patch's change of the lumped momentum goes back to the fluid nodes of its new faces, in
-  // proportion to their lumped masses (and to the surviving meshed nodes of its old faces; v += delta, delta = -dP / sum m'), so that remeshing moves momentum between
-  // neighbours but makes or destroys none; particles leaving the domain take theirs away.
-  Vec2 dbgMassless = Vec2::Zero();
+  // proportion to their lumped masses (and to the surviving meshed nodes of its old faces, and their one ring;
+  // v += delta, delta = -dP / sum m'), so that remeshing moves momentum between neighbours; particles leaving the
+  // domain take theirs away.
   if (rule.enabled && rule.keepMomentum) {
     std::vector<double> lumped(particles.size(), 0.0);
     for (const auto& t : mesh.triangles) {
@@ -525,44 +421,10 @@ RemeshBudget PreviousMesh::compare(Particles& particles, FluidMesh& mesh, const 
       const double kick = patches[q].momentum.norm() / patchMass[q], cap = 0.05 * speed[q] / patchMass[q];
       if (kick > cap) patchMass[q] *= kick / std::max(cap, 1e-300);
     }
-    double dbgKick = 0, dbgV = 0;
-    int dbgQ = -1;
     for (const auto& [q, v] : members)
-      if (patchMass[q] > 0) {
-        const Vec2 d = patches[q].momentum / patchMass[q];
-        if (d.norm() > dbgKick) { dbgKick = d.norm(); dbgV = particles.v[v].norm(); dbgQ = q; }
-        particles.v[v] -= d;
-      }
-    if (std::getenv("PFSI_DBG") && dbgQ >= 0)
-      std::fprintf(stderr, "KICK %g v %g net %g gross %g mass %g P %g %g flags L%d R%d I%d W%d rev%d\n", dbgKick, dbgV, patches[dbgQ].net,
-                   patches[dbgQ].gross, patchMass[dbgQ], patches[dbgQ].momentum.x(), patches[dbgQ].momentum.y(), patches[dbgQ].leaving,
-                   patches[dbgQ].removal, patches[dbgQ].insertion, patches[dbgQ].wall, patches[dbgQ].revert);
+      if (patchMass[q] > 0) particles.v[v] -= patches[q].momentum / patchMass[q];
     for (std::size_t q = 0; q < patches.size(); ++q)
       if (!patches[q].revert && !patches[q].leaving && patchMass[q] > 0) budget.momentumReturned += patches[q].momentum;
-      else if (!patches[q].revert && !patches[q].leaving) dbgMassless += patches[q].momentum;
-  }
-  if (std::getenv("PFSI_DBG")) {
-    Vec2 before = Vec2::Zero(), after = Vec2::Zero(), leaving = Vec2::Zero();
-    for (const Face& f : m_faces) before += f.momentum;
-    for (const auto& t : mesh.triangles)
-      after += signedArea(particles.x[t[0]], particles.x[t[1]], particles.x[t[2]]) / 3.0 * (particles.v[t[0]] + particles.v[t[1]] + particles.v[t[2]]);
-    double massless = dbgMassless.x();
-    for (std::size_t q = 0; q < patches.size(); ++q) {
-      if (patches[q].leaving && !patches[q].revert) leaving += patches[q].momentum;
-    }
-    std::fprintf(stderr, "DBGC %.6g %.6g leaving %.6g %.6g %g\n", after.x() - before.x(), after.y() - before.y(), leaving.x(), leaving.y(), massless);
-  }
-  if (std::getenv("PFSI_DBG")) {
-    double r[6] = {0, 0, 0, 0, 0, 0};
-    for (const Patch& p : patches) {
-      if (p.revert || !(p.net > 0) || p.leaving || p.removal || p.insertion) continue;
-      if (p.degenerate) r[0] += p.net;
-      else if (p.torn) r[1] += p.net;
-      else if (p.closing && p.wall) r[2] += p.net;
-      else if (p.contacts > 0 && p.contactsClose) r[3] += p.net;
-      else r[4] += p.net;  // ledger or clash
-    }
-    std::fprintf(stderr, "WHY %g %g %g %g %g\n", r[0], r[1], r[2], r[3], r[4]);
   }
   budget.excess = rule.owed + ledgerArea;
   for (const Patch& p : patches)
@@ -589,65 +451,6 @@ RemeshBudget PreviousMesh::compare(Particles& particles, FluidMesh& mesh, const 
     budget.momentum[k] += p.momentum;
   }
   return budget;
-}
-
-int flagFlyersReachingWalls(const Particles& particles, const std::vector<bool>& meshed, double dt, double margin,
-                            std::vector<bool>& remove) {
-  if (!(dt > 0) || meshed.size() != particles.size()) return 0;
-  std::vector<int> flyers;
-  for (std::size_t i = 0; i < particles.size(); ++i)
-    if (!particles.isWall(i) && !meshed[i] && !remove[i]) flyers.push_back(static_cast<int>(i));
-  if (flyers.empty()) return 0;
-  // Proper or touching intersection of the segments [p, q] and [a, b] (orientation tests).
-  const auto cross = [](const Vec2& o, const Vec2& u, const Vec2& w) { return (u - o).x() * (w - o).y() - (u - o).y() * (w - o).x(); };
-  const auto meets = [&](const Vec2& p, const Vec2& q, const Vec2& a, const Vec2& b) {
-    const double d1 = cross(a, b, p), d2 = cross(a, b, q), d3 = cross(p, q, a), d4 = cross(p, q, b);
-    return ((d1 <= 0 && d2 >= 0) || (d1 >= 0 && d2 <= 0)) && ((d3 <= 0 && d4 >= 0) || (d3 >= 0 && d4 <= 0));
-  };
-  int flagged = 0;
-  for (int i : flyers) {
-    const Vec2& x = particles.x[i];
-    const Vec2 step = dt * particles.v[i];
-    const double length = step.norm();
-    if (!(length > 0)) continue;
-    const Vec2 end = x + step * (1.0 + margin / length);
-    for (std::size_t j = 0; j + 1 < particles.size() && !remove[i]; ++j) {
-      if (!particles.isWall(j) || !particles.isWall(j + 1) || particles.wallId[j] != particles.wallId[j + 1]) continue;
-      const Vec2 &a = particles.x[j], &b = particles.x[j + 1];
-      if ((b - a).norm() > 2.0 * std::max(particles.h[j], particles.h[j + 1])) continue;
-      if (meets(x, end, a, b)) {
-        remove[i] = true;
-        ++flagged;
-      }
-    }
-  }
-  return flagged;
-}
-
-void rebuildMeshFlags(const Particles& particles, FluidMesh& mesh) {
-  const std::size_t n = particles.size();
-  mesh.boundaryEdges.clear();
-  mesh.freeSurface.assign(n, false);
-  mesh.inMesh.assign(n, false);
-  std::vector<std::pair<int, int>> directed;
-  directed.reserve(3 * mesh.triangles.size());
-  for (const auto& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k) {
-      directed.emplace_back(t[k], t[(k + 1) % 3]);
-      mesh.inMesh[t[k]] = true;
-    }
-  std::sort(directed.begin(), directed.end());
-  for (const auto& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k) {
-      const int a = t[k], b = t[(k + 1) % 3];
-      if (std::binary_search(directed.begin(), directed.end(), std::make_pair(b, a))) continue;
-      mesh.boundaryEdges.push_back({a, b});
-      if (!(particles.isWall(a) && particles.isWall(b))) mesh.freeSurface[a] = mesh.freeSurface[b] = true;
-    }
-  // Triangles in increasing order of their lowest node (as Remesher's extraction orders them).
-  std::stable_sort(mesh.triangles.begin(), mesh.triangles.end(), [](const auto& l, const auto& r) {
-    return std::min({l[0], l[1], l[2]}) < std::min({r[0], r[1], r[2]});
-  });
 }
 
 }  // namespace pfsi::fluid

@@ -109,6 +109,12 @@ class PreviousMesh {
   std::int64_t m_firstNewTag = 0;
 };
 
+/// The ledger's second means (above) on the final `mesh`: `touched` the nodes of given-back faces, `excessNow` the
+/// mesh area less its target; adds the area and lumped momentum (per unit density) it changed to the last two.
+void settleLedger(const Particles& particles, FluidMesh& mesh, const std::vector<bool>& touched,
+                  const std::vector<std::array<int, 3>>& rejected, const TrackingRule& rule, double excessNow,
+                  double& ledgerArea, Vec2& ledgerMomentum);
+
 /// Flag the fluid nodes in no face of the previous mesh (`meshed` false: flying, moved ballistically) whose path over
 /// the coming step, x -> x + dt v, extended by `margin` (m), meets a wall segment
 /// (two consecutive particles of one wall no farther apart than 2 max(h_i, h_j)): the wall takes them now, as the

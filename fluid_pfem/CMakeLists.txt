@@ -14,6 +14,8 @@ add_library(pfsi_fluid STATIC
   $<TARGET_OBJECTS:pfsi_fluid_cgal>
   Particles.cpp
   BoundaryTracking.cpp
+  RemeshBudget.cpp
+  AreaLedger.cpp
   Shapes.cpp
   PspgElement.cpp
   PspgSolver.cpp

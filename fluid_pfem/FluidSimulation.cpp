@@ -1,8 +1,6 @@
 #include "fluid_pfem/FluidSimulation.hpp"
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <string>
 
@@ -95,13 +93,7 @@ StepReport FluidSimulation::attemptStep(double dt) {
   report.dt = dt;
   const State start = m_state;
   const double areaBefore = meshArea(m_state.particles, m_state.mesh);
-  const Vec2 dbgP0 = fluidTotals(m_state.particles, m_state.mesh, m_bodies).momentum;
   report.remeshStats = remesh(m_state.particles, m_state.mesh, m_scene.remesh, dt, m_state.areaOwed);
-  if (std::getenv("PFSI_DBG")) {
-    const Vec2 dbgP1 = fluidTotals(m_state.particles, m_state.mesh, m_bodies).momentum;
-    std::fprintf(stderr, "DBG t %.6g dP %.6g %.6g leaving %.6g\n", m_state.time, dbgP1.x() - dbgP0.x(), dbgP1.y() - dbgP0.y(),
-                 report.remeshStats.budget.momentum[0].x() * 1000);
-  }
   const double areaRemeshed = meshArea(m_state.particles, m_state.mesh);
   const std::vector<Vec2> xRemeshed = m_state.particles.x;
   const PspgStepResult result = m_solver.step(m_state.particles, m_state.mesh, m_bodies, m_scene.solver, dt);
@@ -132,14 +124,6 @@ StepReport FluidSimulation::attemptStep(double dt) {
   }
   report.viscousDissipation = result.viscousDissipation;
   report.wallCrossings = wallCrossings(m_state.particles, xRemeshed, wallSegments(m_state.particles, m_openWall));
-  if (std::getenv("PFSI_DBG") && report.wallCrossings > 0) {
-    const Particles& q = m_state.particles;
-    for (std::size_t a = 0; a < q.size(); ++a)
-      if (!q.isWall(a) && (q.x[a].x() > 0.584 || q.x[a].y() < 0 || q.x[a].x() < 0))
-        std::fprintf(stderr, "CROSS t %g tag %lld x %g %g from %g %g v %g %g inMesh %d fs %d h %g\n", m_state.time,
-                     static_cast<long long>(q.tag[a]), q.x[a].x(), q.x[a].y(), xRemeshed[a].x(), xRemeshed[a].y(), q.v[a].x(),
-                     q.v[a].y(), static_cast<int>(m_state.mesh.inMesh[a]), static_cast<int>(m_state.mesh.freeSurface[a]), q.h[a]);
-  }
   // Work by the fluid on the walls: the nodal reactions F_{n+1} times the wall particles' displacement over the
   // step (the velocity prescribed over the step times dt; zero for fixed walls).
   const Particles& p = m_state.particles;

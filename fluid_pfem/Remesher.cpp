@@ -11,7 +11,6 @@
 #include <array>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 #include <utility>
 
@@ -826,7 +825,7 @@ RemeshStats remesh(Particles& particles, FluidMesh& mesh, const RemeshSettings& 
     rule.releaseAlpha = settings.releaseAlpha;
     rule.tearAlpha = 2.0 * settings.releaseAlpha;
     rule.ledger = settings.trackBoundary && !settings.conserveArea;
-    rule.keepMomentum = settings.trackBoundary && !std::getenv("PFSI_NOMOM");
+    rule.keepMomentum = settings.trackBoundary;
     // The ledger's target: the previous area less what leaves the domain less what earlier remeshes left owed.
     rule.owed = areaOwed + stats.areaDropped;
     stats.budget = ws.previous.compare(particles, mesh, rule, ws.rejected);
