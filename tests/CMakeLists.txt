@@ -35,7 +35,7 @@ function(pfsi_add_python_tests)
   endforeach()
 endfunction()
 
-foreach(pair common:common common:docs protocol:protocol coupler:coupler fluid_pfem:fluid solid_fem:solid integration:integration integration:swap integration:regression integration:study integration:birds integration:stability integration:fuzz)
+foreach(pair common:common common:docs protocol:protocol coupler:coupler fluid_pfem:fluid fluid_pfem:conservation solid_fem:solid integration:integration integration:swap integration:regression integration:study integration:birds integration:stability integration:fuzz)
   string(REPLACE ":" ";" pair "${pair}")
   list(GET pair 0 module)
   list(GET pair 1 folder)
