@@ -12,11 +12,9 @@ pfsi_add_python_tests(SCRIPTS impact_300:stability grazing_15:stability leading_
                       coarse_bird:stability large_dt:stability effects:stability dt_cuts:stability LABELS "fluid" TIMEOUT 300)
 pfsi_add_python_tests(SCRIPTS added_mass:stability thin_panel:stability LABELS "coupler" TIMEOUT 400)
 
-# The five rigid-target bird scenes failed the mass criterion until 2026-12-17 evening (largest drift +2.43, +11.6,
-# +17.4, +4.44, +5.23 % with the pseudo-bird's contact by gap; docs/stability.md): the remeshing's area drift. They
-# now run with `remesh.conserve_area` and its momentum-neutral weights; the four plate scenes also split stretched
-# contact-line triangles (`split_contact_triangles`), and the leading edge takes the plates' wall distance 0.1 h
-# (docs/fluid-remeshing.md "A momentum-neutral area correction"). All five pass every criterion, unchanged
-# (largest drift 0.50 / 0.35 / 1.39 / 0.50 / 0.38 %).
+# The rigid-target bird scenes ran with `remesh.conserve_area` (a correction) from 2026-12-17 to issue 19; no scene
+# sets it now (docs/conservation.md): grazing_15, leading_edge and large_dt use `remesh.track_boundary` (largest
+# drift 0.22 / 0.39 / 2.29 %), impact_300 and coarse_bird the default rule (5.0 / 6.0 %): the mass criterion of the
+# last three is not met without the correction.
 # stability.thin_panel passes since 2026-12-17 (mortar mapping, "decrease" line search, contact by gap: 200 steps,
 # coupling converged, at most 11 iterations, mass max +1.90 %, 69 s).
