@@ -367,13 +367,13 @@ RemeshBudget PreviousMesh::compare(Particles& particles, FluidMesh& mesh, const 
     std::vector<std::pair<int, int>> members;  // (patch, meshed fluid node of its faces, old or new)
     for (int k = 0; k < nNew; ++k) {
       const int q = patchOf[nOld + k];
-      if (patches[q].revert || patches[q].leaving) continue;
+      if (patches[q].revert || patches[q].leaving || !(patches[q].removal || patches[q].insertion)) continue;
       for (int v : mesh0[static_cast<std::size_t>(newChanged[k])])
         if (!particles.isWall(v)) members.emplace_back(q, v);
     }
     for (int k = 0; k < nOld; ++k) {
       const int q = patchOf[k];
-      if (patches[q].revert || patches[q].leaving) continue;
+      if (patches[q].revert || patches[q].leaving || !(patches[q].removal || patches[q].insertion)) continue;
       for (std::int64_t tag : m_faces[static_cast<std::size_t>(oldChanged[k])].ccw) {
         const int v = index(tag);
         if (v >= 0 && !particles.isWall(v)) members.emplace_back(q, v);
