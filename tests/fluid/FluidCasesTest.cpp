@@ -126,14 +126,12 @@ TEST(FluidCase, PseudoBirdMassDriftBelowOnePercent) {
   const Json& m = run.summary["metrics"];
   EXPECT_LT(std::abs(m["mass_drift"].get<double>()), 0.01);
   EXPECT_LT(m["area_drift_max"].get<double>(), 0.01);
+  // No correction runs (issue 19: no shipped scene sets conserve_area; remesh.track_boundary holds the mass,
+  // docs/conservation.md): the cumulated correction is zero at every step.
   const std::vector<double>& correction = run.history.at("area_correction");
-  double largestCorrection = 0;
-  for (double c : correction) largestCorrection = std::max(largestCorrection, std::abs(c));
-  EXPECT_GT(largestCorrection, 0.02);  // the remeshing alone makes several percent here
-  // The correction's displacement moves (to first order) no momentum: what it made is below 0.5 % of P0.
-  EXPECT_LT(std::abs(m["area_correction_momentum_normal"].get<double>()),
-            0.005 * m["fluid_momentum_initial"].get<double>());
-  RecordProperty("area_correction_final", std::to_string(correction.back()));
+  for (double c : correction) EXPECT_EQ(c, 0.0);
+  EXPECT_EQ(m["conservation"]["area_correction"].get<double>(), 0.0);
+  EXPECT_LT(m["conservation"]["mass_drift_max"].get<double>(), 0.01);
   RecordProperty("area_drift_max", std::to_string(m["area_drift_max"].get<double>()));
 }
 
@@ -202,6 +200,8 @@ TEST(FluidCase, DamBreakNodeCountStaysBoundedPastFarWallImpact) {
   scene["time"]["end"] = 0.6;
   scene["time"]["output_interval"] = 0.0;
   scene["fluid"]["remesh"]["conserve_area"] = false;  // the density cap alone must bound the count
+  // ... under the default rule: with track_boundary (the scene's) the largest ratio is 1.79 (docs/conservation.md).
+  scene["fluid"]["remesh"]["track_boundary"] = false;
   Particles start;
   buildParticles(readFluidScene(scene).geometry, start);
   int walls = 0;

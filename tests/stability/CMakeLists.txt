@@ -13,8 +13,7 @@ pfsi_add_python_tests(SCRIPTS impact_300:stability grazing_15:stability leading_
 pfsi_add_python_tests(SCRIPTS added_mass:stability thin_panel:stability LABELS "coupler" TIMEOUT 400)
 
 # The rigid-target bird scenes ran with `remesh.conserve_area` (a correction) from 2026-12-17 to issue 19; no scene
-# sets it now (docs/conservation.md): grazing_15, leading_edge and large_dt use `remesh.track_boundary` (largest
-# drift 0.22 / 0.39 / 2.29 %), impact_300 and coarse_bird the default rule (5.0 / 6.0 %): the mass criterion of the
-# last three is not met without the correction.
+# sets it now (docs/conservation.md): all five use `remesh.track_boundary` (largest drift impact_300 0.47, grazing
+# 0.61, leading edge 0.28, coarse bird 0.32, large_dt 0.59 %).
 # stability.thin_panel passes since 2026-12-17 (mortar mapping, "decrease" line search, contact by gap: 200 steps,
 # coupling converged, at most 11 iterations, mass max +1.90 %, 69 s).
