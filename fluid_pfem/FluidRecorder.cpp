@@ -348,6 +348,7 @@ void FluidRecorder::archive(Archive& a) {
   a.io("recorder.area_remesh_abs", m_areaRemeshAbs);
   a.io("recorder.wall_crossings", m_wallCrossings);
   a.io("recorder.wrong_side_max", m_wrongSideMax);
+  a.io("recorder.remesh_budget", m_remeshBudget);
   if (a.loading()) m_history.resume(historyBytes);
 }
 
