@@ -32,6 +32,7 @@ protocol::InterfaceMesh CoupledSolver::interfaceMesh() {
 void CoupledSolver::beginStep(std::int64_t, double, double dt) {
   m_dt = dt;
   m_haveSolution = false;
+  m_warmStart.resize(0);
 }
 
 protocol::SolveResult CoupledSolver::solve(std::int64_t step, int iteration, const protocol::FieldMap& inputs) {
@@ -46,7 +47,14 @@ protocol::SolveResult CoupledSolver::solve(std::int64_t step, int iteration, con
     stepForce[2 * m_nodes[i]] = force->second.values[2 * i];
     stepForce[2 * m_nodes[i] + 1] = force->second.values[2 * i + 1];
   }
-  m_lastStats = m_sim.solveStep(m_dt, stepForce);
+  m_lastStats = m_sim.solveStep(m_dt, stepForce, m_warmStart);
+  m_newtonIterations += m_lastStats.iterations;
+  ++m_solves;
+  if (m_lastStats.status != SolveStatus::Converged && m_warmStart.size() > 0) {
+    // Safeguard: a failure from the warm start is retried once from the predictor before it is reported.
+    m_lastStats = m_sim.solveStep(m_dt, stepForce);
+    m_newtonIterations += m_lastStats.iterations;
+  }
   result.status = m_lastStats.status;
   result.stats = Json{{"newton_iterations", m_lastStats.iterations},
                       {"residual", m_lastStats.residual},
@@ -61,6 +69,7 @@ protocol::SolveResult CoupledSolver::solve(std::int64_t step, int iteration, con
   }
   m_haveSolution = true;
   const StructuralState& s = m_sim.integrator().trial();
+  m_warmStart = s.u;
   protocol::Field displacement, velocity;
   for (int a : m_nodes) {
     displacement.values.push_back(s.u[2 * a]);
@@ -85,10 +94,19 @@ void CoupledSolver::acceptStep() {
 void CoupledSolver::rejectStep() {
   m_sim.countDtCut();
   m_haveSolution = false;
+  m_warmStart.resize(0);
 }
 
 void CoupledSolver::writeOutput(double t) { m_sim.writeFrame(t); }
 
-Json CoupledSolver::finalSummary() { return Json{{"metrics", m_sim.metrics()}}; }
+Json CoupledSolver::finalSummary() {
+  const SparseSolver& linear = m_sim.integrator().linearSolver();
+  return Json{{"metrics", m_sim.metrics()},
+              {"newton",
+               {{"iterations", m_newtonIterations},
+                {"solves", m_solves},
+                {"factorizations", linear.numericFactorizations()},
+                {"symbolic_analyses", linear.symbolicAnalyses()}}}};
+}
 
 }  // namespace pfsi::solid

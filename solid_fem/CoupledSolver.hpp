@@ -3,7 +3,10 @@
 // structure.interface; input "force" (2 per interface node, N per m depth) is applied as nodal loads held
 // constant over the step, i.e. it enters the generalized-alpha balance as f_step with
 // (1 - alpha_f) f_step + alpha_f f_step = f_step; outputs "displacement" (total, from the reference) and
-// "velocity" at the end of the step. Every solve() restarts from the committed state of beginStep().
+// "velocity" at the end of the step. Every solve() restarts from the committed state of beginStep(); Newton's first
+// iterate is the converged displacement of the step's previous solve() (warm start; the first solve of a step starts
+// from the integrator's predictor), so the answer to a SOLVE depends on the step's earlier SOLVEs within the Newton
+// tolerance only (docs/protocol.md, "Same input, same output").
 
 #include "protocol/Participant.hpp"
 #include "solid_fem/SolidSimulation.hpp"
@@ -28,6 +31,9 @@ class CoupledSolver : public protocol::Solver {
   double m_dt = 0.0;
   StepStats m_lastStats;
   bool m_haveSolution = false;
+  Eigen::VectorXd m_warmStart;  ///< converged u of the step's last solve (empty at the step's start)
+  long m_newtonIterations = 0;  ///< over every solve, failed and rejected ones included
+  long m_solves = 0;
 };
 
 }  // namespace pfsi::solid

@@ -180,7 +180,10 @@ ElementResponse computeElementResponse(const ElementFormulation& formulation, co
         }
       }
     }
-    r.tangent.noalias() += referenceWeight * test.transpose() * planeTangent * modified;
+    // Coefficient-wise (lazy) products: at 4 x 8 the blocked GEMM kernel Eigen picks for dynamic sizes costs more
+    // than the arithmetic (perf on the coupled steel panel).
+    const StrainOperator weighted = (referenceWeight * planeTangent).lazyProduct(modified);
+    r.tangent.noalias() += test.transpose().lazyProduct(weighted);
     if (smallStrain) continue;
     for (int a = 0; a < n; ++a) {
       for (int b = 0; b < n; ++b) {

@@ -84,8 +84,8 @@ SolveStatus SolidSimulation::initialize() {
   return status;
 }
 
-StepStats SolidSimulation::solveStep(double dt, const Eigen::VectorXd& stepForce) {
-  return m_integrator->step(dt, stepForce);
+StepStats SolidSimulation::solveStep(double dt, const Eigen::VectorXd& stepForce, const Eigen::VectorXd& initialGuess) {
+  return m_integrator->step(dt, stepForce, initialGuess);
 }
 
 void SolidSimulation::acceptStep(double dt, const StepStats& stats) {

@@ -2,11 +2,13 @@
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/UmfPackSupport>
+#include <algorithm>
+#include <cmath>
 
 namespace pfsi::solid {
 
 struct SparseSolver::Impl {
-  Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> cholmod;
+  Eigen::CholmodSimplicialLLT<SparseMatrix, Eigen::Lower> cholmod;
   Eigen::UmfPackLU<SparseMatrix> umfpack;
   bool cholmodAnalyzed = false;
   bool umfpackAnalyzed = false;
@@ -15,19 +17,45 @@ struct SparseSolver::Impl {
 SparseSolver::SparseSolver() : m_impl(std::make_unique<Impl>()) {}
 SparseSolver::~SparseSolver() = default;
 
-void SparseSolver::reset() { m_impl = std::make_unique<Impl>(); }
-
-namespace {
-bool isSymmetric(const SparseMatrix& a) {
-  const double scale = a.coeffs().cwiseAbs().maxCoeff();
-  const SparseMatrix t = a.transpose();
-  const SparseMatrix d = a - t;
-  return d.nonZeros() == 0 || d.coeffs().cwiseAbs().maxCoeff() <= 1e-10 * scale;
+void SparseSolver::reset() {
+  m_impl = std::make_unique<Impl>();
+  m_patternNonZeros = -1;
+  m_transposeIndex.clear();
 }
-}  // namespace
+
+bool SparseSolver::isSymmetric(const SparseMatrix& a) {
+  // One pass over the values with the transpose positions of the pattern (found once per pattern by a binary
+  // search in each column: the inner indices are sorted).
+  const int* outer = a.outerIndexPtr();
+  const int* inner = a.innerIndexPtr();
+  const double* values = a.valuePtr();
+  if (static_cast<Eigen::Index>(m_transposeIndex.size()) != a.nonZeros()) {
+    m_transposeIndex.assign(a.nonZeros(), -1);
+    for (int j = 0; j < a.outerSize(); ++j)
+      for (int k = outer[j]; k < outer[j + 1]; ++k) {
+        const int i = inner[k];
+        const int* first = inner + outer[i];
+        const int* last = inner + outer[i + 1];
+        const int* found = std::lower_bound(first, last, j);
+        if (found != last && *found == j) m_transposeIndex[k] = static_cast<int>(found - inner);
+      }
+  }
+  double scale = 0.0, difference = 0.0;
+  for (Eigen::Index k = 0; k < a.nonZeros(); ++k) {
+    scale = std::max(scale, std::abs(values[k]));
+    const int t = m_transposeIndex[k];
+    difference = std::max(difference, std::abs(values[k] - (t >= 0 ? values[t] : 0.0)));
+  }
+  return difference <= 1e-10 * scale;
+}
 
 bool SparseSolver::factorize(const SparseMatrix& a) {
+  if (a.nonZeros() != m_patternNonZeros) {
+    if (m_patternNonZeros >= 0) reset();
+    m_patternNonZeros = a.nonZeros();
+  }
   Impl& s = *m_impl;
+  ++m_numericFactorizations;
   if (isSymmetric(a)) {
     if (!s.cholmodAnalyzed) {
       s.cholmod.analyzePattern(a);

@@ -1,11 +1,16 @@
 #pragma once
-// Sparse direct solves of the Newton systems with SuiteSparse through Eigen: CHOLMOD (supernodal LL^T) while
+// Sparse direct solves of the Newton systems with SuiteSparse through Eigen: CHOLMOD (simplicial LL^T) while
 // the matrix is symmetric positive definite, UMFPACK (LU) otherwise. The symbolic analysis (ordering, elimination
 // tree) is done once per sparsity pattern; every Newton iteration only refactorizes numerically.
+// Simplicial, not supernodal, CHOLMOD: on the thin 2D meshes of the structure the supernodes are a few columns wide,
+// and the supernodal numeric factorization of SuiteSparse 5 starts its 4 OpenMP threads (a compile-time constant,
+// not OMP_NUM_THREADS) for them: 25-30 % of the solid's time was OpenMP spin-waits and futexes in perf on the
+// coupled steel panel (docs/performance.md "Structure").
 
 #include <Eigen/SparseCore>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace pfsi::solid {
 
@@ -23,18 +28,26 @@ class SparseSolver {
   void reset();
   /// Numeric factorization of A (symbolic analysis on the first call for this pattern). CHOLMOD is tried when A
   /// is symmetric (|A - A^T|_max <= 1e-10 |A|_max); if CHOLMOD reports a non-positive pivot, UMFPACK is used.
-  /// Returns false if both fail (singular matrix).
+  /// Returns false if both fail (singular matrix). The pattern of A must be the one of the first call since the
+  /// last reset() (checked by the number of nonzeros: a different count resets).
   bool factorize(const SparseMatrix& a);
   /// x = A^{-1} b with the last factorization.
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
   Method lastMethod() const { return m_method; }
+  /// Symbolic analyses (CHOLMOD and UMFPACK each count) and numeric factorizations since construction.
   int symbolicAnalyses() const { return m_symbolicAnalyses; }
+  long numericFactorizations() const { return m_numericFactorizations; }
 
  private:
+  bool isSymmetric(const SparseMatrix& a);
+
   struct Impl;
   std::unique_ptr<Impl> m_impl;
   Method m_method = Method::Cholmod;
   int m_symbolicAnalyses = 0;
+  long m_numericFactorizations = 0;
+  Eigen::Index m_patternNonZeros = -1;
+  std::vector<int> m_transposeIndex;  ///< nonzero k = (i, j) -> nonzero of (j, i), or -1 if not stored
 };
 
 const char* toString(SparseSolver::Method m);

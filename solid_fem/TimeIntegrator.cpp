@@ -21,6 +21,7 @@ struct TimeIntegrator::Terms {
   Eigen::VectorXd applied;             ///< f_bar: (averaged) external forces
   Eigen::VectorXd residual;            ///< G - f_bar
   Eigen::SparseMatrix<double> matrix;  ///< dR/du, full size
+  double inertiaNorm = 0.0;            ///< |M ((1 - am) a_{n+1} + am a_n)|
   double forceScale = 0.0;
 };
 
@@ -31,7 +32,8 @@ TimeIntegrator::TimeIntegrator(DiscreteSystem& system, const BoundaryConditions&
       m_mesh(mesh),
       m_settings(settings),
       m_alpha(GeneralizedAlpha::fromRhoInfinity(settings.rhoInfinity)),
-      m_constrained(bcs.constrainedMask()) {
+      m_constrained(bcs.constrainedMask()),
+      m_convergedTerms(std::make_unique<Terms>()) {
   const int n = system.dofCount();
   m_freeIndex.assign(n, -1);
   for (int i = 0; i < n; ++i)
@@ -40,6 +42,8 @@ TimeIntegrator::TimeIntegrator(DiscreteSystem& system, const BoundaryConditions&
       m_freeDofs.push_back(i);
     }
 }
+
+TimeIntegrator::~TimeIntegrator() = default;
 
 Eigen::VectorXd TimeIntegrator::reduce(const Eigen::VectorXd& full) const {
   Eigen::VectorXd r(m_freeDofs.size());
@@ -113,69 +117,111 @@ SolveStatus TimeIntegrator::initialize(double t0, const Eigen::VectorXd& u0, con
     for (std::size_t i = 0; i < m_freeDofs.size(); ++i) m_state.a[m_freeDofs[i]] = af[i];
   }
   m_trial = m_state;
+  m_convergedTermsValid = false;
   return SolveStatus::Converged;
+}
+
+SolveStatus TimeIntegrator::applyLoads(const Eigen::VectorXd& u, double t1, const Eigen::VectorXd& stepForce,
+                                       Terms& terms) const {
+  terms.externalForce = m_bcs.externalForce(t1, u, m_mesh);
+  if (stepForce.size() > 0) terms.externalForce += stepForce;
+  if (m_settings.quasiStatic)
+    terms.applied = terms.externalForce;
+  else
+    terms.applied = (1.0 - m_alpha.alphaF) * terms.externalForce + m_alpha.alphaF * m_state.externalForce;
+  terms.residual = terms.balance - terms.applied;
+  double reaction = 0.0;
+  for (std::size_t i = 0; i < m_constrained.size(); ++i)
+    if (m_constrained[i]) reaction += terms.residual[i] * terms.residual[i];
+  terms.forceScale =
+      std::max({terms.inertiaNorm, terms.internalForce.norm(), terms.applied.norm(), std::sqrt(reaction)});
+  return terms.residual.allFinite() ? SolveStatus::Converged : SolveStatus::NotFinite;
 }
 
 SolveStatus TimeIntegrator::evaluate(const Eigen::VectorXd& u, double t1, double dt, const Eigen::VectorXd& stepForce,
                                      bool withTangent, Terms& terms, StepStats& stats) {
   const auto start = Clock::now();
-  Eigen::SparseMatrix<double> stiffness;
+  Eigen::SparseMatrix<double>& stiffness = m_stiffness;
   const SolveStatus status = m_system.evaluate(u, terms.internalForce, withTangent ? &stiffness : nullptr);
   if (status != SolveStatus::Converged) {
     stats.assemblySeconds += seconds(start, Clock::now());
     return status;
   }
-  terms.externalForce = m_bcs.externalForce(t1, u, m_mesh);
-  if (stepForce.size() > 0) terms.externalForce += stepForce;
   const StructuralState& s = m_state;
   const Eigen::SparseMatrix<double>& mass = m_system.massMatrix();
-  double inertiaNorm = 0.0;
+  terms.inertiaNorm = 0.0;
   if (m_settings.quasiStatic) {
     terms.acceleration = Eigen::VectorXd::Zero(u.size());
     terms.balance = terms.internalForce;
-    terms.applied = terms.externalForce;
   } else {
     const double am = m_alpha.alphaM, af = m_alpha.alphaF;
     terms.acceleration = m_alpha.acceleration(u, s.u, s.v, s.a, dt);
     const Eigen::VectorXd inertia = mass * ((1.0 - am) * terms.acceleration + am * s.a);
-    inertiaNorm = inertia.norm();
+    terms.inertiaNorm = inertia.norm();
     terms.balance = inertia + (1.0 - af) * terms.internalForce + af * s.internalForce;
-    terms.applied = (1.0 - af) * terms.externalForce + af * s.externalForce;
   }
-  terms.residual = terms.balance - terms.applied;
-  Eigen::VectorXd reaction = Eigen::VectorXd::Zero(u.size());
-  for (std::size_t i = 0; i < m_constrained.size(); ++i)
-    if (m_constrained[i]) reaction[i] = terms.residual[i];
-  terms.forceScale = std::max({inertiaNorm, terms.internalForce.norm(), terms.applied.norm(), reaction.norm()});
-  if (!terms.residual.allFinite()) {
+  if (applyLoads(u, t1, stepForce, terms) != SolveStatus::Converged) {
     stats.assemblySeconds += seconds(start, Clock::now());
     return SolveStatus::NotFinite;
   }
   if (withTangent) {
     const double kf = m_settings.quasiStatic ? 1.0 : m_alpha.stiffnessFactor();
     if (m_bcs.hasFollowerLoads()) stiffness -= m_bcs.loadStiffness(t1, u, m_mesh);
-    if (m_settings.quasiStatic)
+    if (m_sharedPattern < 0) {
+      // The FE system assembles K on the pattern of M (FeSystem): then the Newton matrix is one pass over the
+      // values, into the storage of the last one, with no sparse expression (allocation, merge) per iteration.
+      const auto same = [](const int* a, const int* b, Eigen::Index n) { return std::equal(a, a + n, b); };
+      m_sharedPattern = !m_bcs.hasFollowerLoads() && stiffness.isCompressed() && mass.isCompressed() &&
+                        stiffness.rows() == mass.rows() && stiffness.nonZeros() == mass.nonZeros() &&
+                        same(stiffness.outerIndexPtr(), mass.outerIndexPtr(), mass.outerSize() + 1) &&
+                        same(stiffness.innerIndexPtr(), mass.innerIndexPtr(), mass.nonZeros());
+    }
+    const double mf = m_settings.quasiStatic ? 0.0 : m_alpha.massFactor(dt);
+    if (m_sharedPattern == 1 && stiffness.nonZeros() == mass.nonZeros()) {
+      if (terms.matrix.nonZeros() != stiffness.nonZeros() || terms.matrix.rows() != stiffness.rows())
+        terms.matrix = stiffness;
+      double* out = terms.matrix.valuePtr();
+      const double* k = stiffness.valuePtr();
+      const double* m = mass.valuePtr();
+      for (Eigen::Index i = 0; i < stiffness.nonZeros(); ++i) out[i] = mf * m[i] + kf * k[i];
+    } else if (m_settings.quasiStatic) {
       terms.matrix = kf * stiffness;
-    else
-      terms.matrix = m_alpha.massFactor(dt) * mass + kf * stiffness;
+    } else {
+      terms.matrix = mf * mass + kf * stiffness;
+    }
   }
   stats.assemblySeconds += seconds(start, Clock::now());
   return SolveStatus::Converged;
 }
 
-StepStats TimeIntegrator::step(double dt, const Eigen::VectorXd& stepForce) {
+StepStats TimeIntegrator::step(double dt, const Eigen::VectorXd& stepForce, const Eigen::VectorXd& initialGuess) {
   StepStats stats;
   const double t1 = m_state.t + dt;
   const NewtonSettings& ns = m_settings.newton;
   // Predictor: quasi-static runs extrapolate the last increment, u = u_n + (dt / dt_prev)(u_n - u_{n-1});
-  // dynamic runs start from u_n.
+  // dynamic runs start from u_n. A given initial guess replaces it (prescribed values are set in either case).
   Eigen::VectorXd u = m_state.u;
-  if (m_settings.quasiStatic && m_state.lastDt > 0.0) u += (dt / m_state.lastDt) * m_state.lastIncrement;
+  if (initialGuess.size() == u.size())
+    u = initialGuess;
+  else if (m_settings.quasiStatic && m_state.lastDt > 0.0)
+    u += (dt / m_state.lastDt) * m_state.lastIncrement;
   m_bcs.applyPrescribed(t1, u);
   Terms terms;
-  stats.status = evaluate(u, t1, dt, stepForce, true, terms, stats);
+  if (m_convergedTermsValid && m_trial.t == t1 && m_trial.lastDt == dt && u == m_trial.u) {
+    // Warm start at the last converged iterate of this step: the internal forces, the tangent and the material
+    // trial states (the system's last evaluation) are those of u; only the loads changed.
+    std::swap(terms, *m_convergedTerms);
+    m_convergedTermsValid = false;
+    stats.status = applyLoads(u, t1, stepForce, terms);
+  } else {
+    m_convergedTermsValid = false;
+    stats.status = evaluate(u, t1, dt, stepForce, true, terms, stats);
+  }
   if (stats.status != SolveStatus::Converged) return stats;
   double lastCorrection = -1.0;
+  Terms trialTerms;
+  Eigen::VectorXd uTry;
+  bool systemAtU = true;  ///< the system's last evaluation is at u (its trial material states are u's)
   for (int k = 0;; ++k) {
     const double rNorm = reduce(terms.residual).norm();
     const double fRef = terms.forceScale;
@@ -221,12 +267,13 @@ StepStats TimeIntegrator::step(double dt, const Eigen::VectorXd& stepForce) {
     // residual is kept. A trial already inside the residual tolerance is always kept.
     const bool decrease = ns.decreasingLineSearch && k >= 2;
     double s = 1.0, bestNorm = std::numeric_limits<double>::infinity(), bestS = 0.0;
-    Terms trialTerms, bestTerms;
-    Eigen::VectorXd uTry, bestU;
+    Terms bestTerms;
+    Eigen::VectorXd bestU;
     for (int cut = 0;; ++cut) {
       uTry = u;
       for (std::size_t i = 0; i < m_freeDofs.size(); ++i) uTry[m_freeDofs[i]] += s * delta[i];
       const SolveStatus st = evaluate(uTry, t1, dt, stepForce, true, trialTerms, stats);
+      systemAtU = true;
       const bool ok = st == SolveStatus::Converged;
       const double trialNorm = ok ? reduce(trialTerms.residual).norm() : std::numeric_limits<double>::infinity();
       if (!decrease) {
@@ -251,14 +298,15 @@ StepStats TimeIntegrator::step(double dt, const Eigen::VectorXd& stepForce) {
           s = bestS;
           uTry = std::move(bestU);
           trialTerms = std::move(bestTerms);
+          systemAtU = false;  // the system's last evaluation was another trial
           break;
         }
       }
       s *= 0.5;
       ++stats.lineSearchCuts;
     }
-    u = uTry;
-    terms = std::move(trialTerms);
+    u.swap(uTry);
+    std::swap(terms, trialTerms);  // the old iterate's buffers are reused by the next trial
     lastCorrection = s * delta.norm();
   }
   StructuralState& tr = m_trial;
@@ -284,10 +332,13 @@ StepStats TimeIntegrator::step(double dt, const Eigen::VectorXd& stepForce) {
   tr.lastDt = dt;
   tr.storedEnergy = m_system.storedEnergy();
   tr.plasticDissipation = m_system.plasticDissipation();
+  std::swap(*m_convergedTerms, terms);
+  m_convergedTermsValid = systemAtU;
   return stats;
 }
 
 void TimeIntegrator::accept() {
+  m_convergedTermsValid = false;  // the committed state changes
   m_state = m_trial;
   m_system.commit();
 }

@@ -22,6 +22,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
+#include <memory>
 
 #include "common/Status.hpp"
 #include "solid_fem/BoundaryConditions.hpp"
@@ -75,30 +76,41 @@ class TimeIntegrator {
  public:
   TimeIntegrator(DiscreteSystem& system, const BoundaryConditions& bcs, const Mesh& mesh,
                  const IntegratorSettings& settings);
+  ~TimeIntegrator();
 
   /// Start at time t0 from displacement u0 (constrained entries overwritten) and velocity v0 with the
   /// consistent initial acceleration a0 = M_ff^{-1} (f_ext(t0) - f_int(u0))_f (zero on constrained dofs).
   SolveStatus initialize(double t0, const Eigen::VectorXd& u0, const Eigen::VectorXd& v0);
 
   /// Solve the step [t, t + dt] from the committed state; `stepForce` (full size, may be empty) is held constant
-  /// over the step. The result is kept as the trial state until accept().
-  StepStats step(double dt, const Eigen::VectorXd& stepForce = Eigen::VectorXd());
+  /// over the step. The result is kept as the trial state until accept(). `initialGuess` (full size, or empty for
+  /// the predictor below) is Newton's first iterate only: the balance, the committed state and the convergence
+  /// test are the same, so the converged state agrees with the predictor's to the Newton tolerance (a coupled
+  /// participant passes its last converged iterate of the same step, docs/protocol.md).
+  StepStats step(double dt, const Eigen::VectorXd& stepForce = Eigen::VectorXd(),
+                 const Eigen::VectorXd& initialGuess = Eigen::VectorXd());
   /// Make the trial state of the last converged step the committed state (and commit the material states).
   void accept();
 
   const StructuralState& state() const { return m_state; }
   const StructuralState& trial() const { return m_trial; }
+  const SparseSolver& linearSolver() const { return m_solver; }
   const GeneralizedAlpha& parameters() const { return m_alpha; }
   const std::vector<bool>& constrained() const { return m_constrained; }
   /// Kinetic energy 1/2 v^T M v of a velocity vector (0 in quasi-static runs, where v = du/dt is only a rate).
   double kineticEnergy(const Eigen::VectorXd& v) const;
   /// Restore a saved committed state (the material states must be the committed ones of that state).
-  void restore(const StructuralState& s) { m_state = s; }
+  void restore(const StructuralState& s) {
+    m_state = s;
+    m_convergedTermsValid = false;
+  }
 
  private:
   struct Terms;
   SolveStatus evaluate(const Eigen::VectorXd& u, double t1, double dt, const Eigen::VectorXd& stepForce,
                        bool withTangent, Terms& terms, StepStats& stats);
+  /// External forces, applied load, residual and force scale of `terms` (whose balance is that of u).
+  SolveStatus applyLoads(const Eigen::VectorXd& u, double t1, const Eigen::VectorXd& stepForce, Terms& terms) const;
   void buildReduction(const Eigen::SparseMatrix<double>& pattern);
   Eigen::VectorXd reduce(const Eigen::VectorXd& full) const;
 
@@ -114,7 +126,11 @@ class TimeIntegrator {
   std::vector<int> m_valueMap;   ///< nonzero of the full combined matrix -> nonzero of m_reduced or -1
   int m_patternNonZeros = -1;
   SparseSolver m_solver;
+  Eigen::SparseMatrix<double> m_stiffness;  ///< K of the last evaluation (its storage reused)
+  int m_sharedPattern = -1;                 ///< 1: M and K have the same pattern (values combined in place), 0: not
   StructuralState m_state, m_trial;
+  std::unique_ptr<Terms> m_convergedTerms;  ///< terms of the last converged trial state (a warm start reuses them)
+  bool m_convergedTermsValid = false;  ///< they, and the system's last evaluation, are those of m_trial.u
 };
 
 }  // namespace pfsi::solid

@@ -15,6 +15,8 @@ per algorithm, from the timings the three processes write (summary_coupling.json
 - coupler: the coupler's own work in its time loop (`timings.coupler_work_s`: mapping, acceleration, predictor,
   dt control, history),
 - coupling share = (communication + coupler) / the coupler's loop time,
+- Newton it./step: solid_fem's Newton iterations over all its SOLVEs (summary `participants.structure.newton`),
+  structure / fluid: the ratio of their times per step,
 - round trips: the coupler's sequential round trips per step (`timings.round_trips`; "-" from a coupler that does
   not count them).
 
@@ -104,6 +106,9 @@ def split(coupling, wall):
         "loop": loop / steps,
         "share": (communication + timings["coupler_work_s"]) / loop if loop > 0 else float("nan"),
         "round_trips": timings["round_trips"] / steps if "round_trips" in timings else None,
+        # solid_fem's Newton iterations over every SOLVE (rejected attempts included); "-" from a solver without them
+        "newton": (participants.get("structure", {}).get("newton", {}).get("iterations", 0) / steps
+                   if "newton" in participants.get("structure", {}) else None),
         "loop_total": loop,
         "wall": wall,
     }
@@ -112,11 +117,11 @@ def split(coupling, wall):
 def table(rows):
     lines = ["| algorithm | steps (rejected) | iterations mean / max | fluid ms/step | structure ms/step | "
              "output ms/step | communication ms/step | coupler ms/step | step ms | coupling share | round trips/step | "
-             "loop s | wall s |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "Newton it./step | structure / fluid | loop s | wall s |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for algorithm, r in rows:
         if r is None:
-            lines.append(f"| {algorithm} | failed | | | | | | | | | | | |")
+            lines.append(f"| {algorithm} | failed | | | | | | | | | | | | | |")
             continue
         lines.append(
             f"| {algorithm} | {r['steps']} ({r['rejected']}) | {r['iterations_mean']:.2f} / {r['iterations_max']} | "
@@ -124,6 +129,8 @@ def table(rows):
             f"{1e3 * r['communication']:.3f} | {1e3 * r['coupler']:.3f} | {1e3 * r['loop']:.2f} | "
             f"{100 * r['share']:.2f} % | "
             f"{'-' if r['round_trips'] is None else format(r['round_trips'], '.2f')} | "
+            f"{'-' if r['newton'] is None else format(r['newton'], '.2f')} | "
+            f"{r['structure'] / r['fluid'] if r['fluid'] > 0 else float('nan'):.1f} | "
             f"{r['loop_total']:.1f} | {r['wall']:.1f} |")
     return "\n".join(lines)
 
