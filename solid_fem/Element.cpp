@@ -84,38 +84,70 @@ int nodeCount(ElementType type) { return type == ElementType::Quad4 ? 4 : 3; }
 
 int quadraturePointCount(ElementType type) { return type == ElementType::Quad4 ? 4 : 1; }
 
-ElementResponse computeElementResponse(const ElementFormulation& formulation, const ElementNodes& reference,
-                                       const ElementNodes& displacement, const Material& material,
-                                       const QuadratureStates& startOfStep, bool computeTangent) {
+namespace {
+
+// referenceShape at a compile-time node count (Quad4: 4, Tri3: 3).
+template <int n>
+struct FixedShape {
+  Eigen::Matrix<double, 2, n> gradients;
+  double jacobian = 0.0;
+};
+
+template <int n>
+FixedShape<n> fixedShape(const Eigen::Matrix<double, 2, n>& X, double xi, double eta) {
+  Eigen::Matrix<double, 2, n> parent;
+  if constexpr (n == 4) {
+    constexpr double corner[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+    for (int a = 0; a < 4; ++a) {
+      parent(0, a) = 0.25 * corner[a][0] * (1 + corner[a][1] * eta);
+      parent(1, a) = 0.25 * corner[a][1] * (1 + corner[a][0] * xi);
+    }
+  } else {
+    parent << -1.0, 1.0, 0.0, -1.0, 0.0, 1.0;
+  }
+  const Mat2 jacobian = X * parent.transpose();  // dX_I / dxi_J
+  FixedShape<n> s;
+  s.jacobian = jacobian.determinant();
+  if (s.jacobian > 0.0)
+    s.gradients.noalias() = jacobian.transpose().inverse() * parent;
+  else
+    s.gradients.setZero();
+  return s;
+}
+
+template <int n>
+ElementResponse elementResponse(const ElementFormulation& formulation, const ElementNodes& referenceNodes,
+                                const ElementNodes& displacementNodes, const Material& material,
+                                const QuadratureStates& startOfStep, bool computeTangent) {
+  // The kernel at a compile-time node count (fixed-size Eigen objects: unrolled, no dynamic-size loops).
+  constexpr int dofs = 2 * n;
+  using Gradients = Eigen::Matrix<double, 2, n>;
+  using Operator = Eigen::Matrix<double, 4, dofs>;
   const ElementType type = formulation.type;
-  const int n = nodeCount(type);
-  const int dofs = 2 * n;
+  const Eigen::Matrix<double, 2, n> reference = referenceNodes;
+  const Eigen::Matrix<double, 2, n> displacement = displacementNodes;
   const bool smallStrain = material.isSmallStrain();
   const bool fBar = formulation.volumetric == VolumetricTreatment::FBar && type == ElementType::Quad4;
 
   // Centre quantities for F-bar: F_0, J_0 and the spatial gradients g0_a = F_0^{-T} grad_X N_a(centre).
   const QuadraturePoint centre = centrePoint(type);
-  const ReferenceShape centreShape = referenceShape(type, reference, centre.xi, centre.eta);
+  const FixedShape<n> centreShape = fixedShape<n>(reference, centre.xi, centre.eta);
   if (centreShape.jacobian <= 0.0) return failed(SolveStatus::InvertedElement, dofs, startOfStep);
   const Mat2 centreF = Mat2::Identity() + displacement * centreShape.gradients.transpose();
   const double centreJ = centreF.determinant();
   if (fBar && !smallStrain && centreJ <= 0.0) return failed(SolveStatus::InvertedElement, dofs, startOfStep);
-  const ShapeGradients centreSpatial = fBar && !smallStrain
-                                           ? ShapeGradients(centreF.transpose().inverse() * centreShape.gradients)
-                                           : centreShape.gradients;  // used with F-bar only
+  const Gradients centreSpatial = fBar && !smallStrain ? Gradients(centreF.transpose().inverse() * centreShape.gradients)
+                                                       : centreShape.gradients;  // used with F-bar only
 
   ElementResponse r;
-  r.internalForce.setZero(dofs);
-  if (computeTangent)
-    r.tangent.setZero(dofs, dofs);
-  else
-    r.tangent.resize(0, 0);
+  Eigen::Matrix<double, dofs, 1> force = Eigen::Matrix<double, dofs, 1>::Zero();
+  Eigen::Matrix<double, dofs, dofs> tangent = Eigen::Matrix<double, dofs, dofs>::Zero();
   r.states = startOfStep;
   for (auto& s : r.cauchyStress) s.setZero();
 
   const QuadraturePoint* points = stiffnessPoints(type);
   for (int q = 0; q < quadraturePointCount(type); ++q) {
-    const ReferenceShape shape = referenceShape(type, reference, points[q].xi, points[q].eta);
+    const FixedShape<n> shape = fixedShape<n>(reference, points[q].xi, points[q].eta);
     if (shape.jacobian <= 0.0) return failed(SolveStatus::InvertedElement, dofs, startOfStep);
     const double referenceWeight = points[q].weight * shape.jacobian;
     const Mat2 F = Mat2::Identity() + displacement * shape.gradients.transpose();
@@ -125,7 +157,7 @@ ElementResponse computeElementResponse(const ElementFormulation& formulation, co
     // Modified deformation gradient F_bar and spatial gradients g_a (reference gradients in small strain).
     Mat2 modifiedF = F;
     double scale = 1.0;  // (J_0 / J)^(1/2)
-    ShapeGradients spatial = shape.gradients;
+    Gradients spatial = shape.gradients;
     if (!smallStrain) spatial = F.transpose().inverse() * shape.gradients;
     if (fBar && smallStrain) {
       modifiedF += 0.5 * (centreF.trace() - F.trace()) * Mat2::Identity();
@@ -134,14 +166,14 @@ ElementResponse computeElementResponse(const ElementFormulation& formulation, co
       modifiedF = scale * F;
     }
     // Dilatation correction c_a = g0_a - g_a of the test function (zero without F-bar).
-    const ShapeGradients dilatation = fBar ? ShapeGradients(centreSpatial - spatial) : ShapeGradients::Zero(2, n);
+    const Gradients dilatation = fBar ? Gradients(centreSpatial - spatial) : Gradients::Zero();
 
     const StressResult stress = material.respond(planeStrain(modifiedF), startOfStep[q]);
     if (stress.status != SolveStatus::Converged) return failed(stress.status, dofs, startOfStep);
     const Mat2 tau = stress.kirchhoff.topLeftCorner<2, 2>();
     const double pressureTrace = 0.5 * tau.trace();
     for (int a = 0; a < n; ++a)
-      r.internalForce.segment<2>(2 * a) += referenceWeight * (tau * spatial.col(a) + pressureTrace * dilatation.col(a));
+      force.template segment<2>(2 * a) += referenceWeight * (tau * spatial.col(a) + pressureTrace * dilatation.col(a));
 
     r.states[q] = stress.updated;
     r.cauchyStress[q] = smallStrain ? stress.kirchhoff : Mat3(stress.kirchhoff / (modifiedF.determinant()));
@@ -159,8 +191,8 @@ ElementResponse computeElementResponse(const ElementFormulation& formulation, co
       for (int j = 0; j < 2; ++j)
         for (int m = 0; m < 2; ++m)
           for (int l = 0; l < 2; ++l) planeTangent(2 * i + j, 2 * m + l) = stress.tangent(3 * i + j, 3 * m + l);
-    StrainOperator test = StrainOperator::Zero(4, dofs);
-    StrainOperator modified = StrainOperator::Zero(4, dofs);
+    Operator test = Operator::Zero();
+    Operator modified = Operator::Zero();
     for (int b = 0; b < n; ++b) {
       for (int k = 0; k < 2; ++k) {
         const int column = 2 * b + k;
@@ -180,10 +212,10 @@ ElementResponse computeElementResponse(const ElementFormulation& formulation, co
         }
       }
     }
-    // Coefficient-wise (lazy) products: at 4 x 8 the blocked GEMM kernel Eigen picks for dynamic sizes costs more
-    // than the arithmetic (perf on the coupled steel panel).
-    const StrainOperator weighted = (referenceWeight * planeTangent).lazyProduct(modified);
-    r.tangent.noalias() += test.transpose().lazyProduct(weighted);
+    // Coefficient-wise (lazy) products: at 8 x 4 x 8 Eigen would call its blocked GEMM kernel, whose packing costs
+    // more than the arithmetic (perf on the coupled steel panel).
+    const Operator weighted = (referenceWeight * planeTangent).lazyProduct(modified);
+    tangent.noalias() += test.transpose().lazyProduct(weighted);
     if (smallStrain) continue;
     for (int a = 0; a < n; ++a) {
       for (int b = 0; b < n; ++b) {
@@ -191,13 +223,28 @@ ElementResponse computeElementResponse(const ElementFormulation& formulation, co
         if (fBar)
           block += pressureTrace * (spatial.col(b) * spatial.col(a).transpose() -
                                     centreSpatial.col(b) * centreSpatial.col(a).transpose());
-        r.tangent.block<2, 2>(2 * a, 2 * b) += referenceWeight * block;
+        tangent.template block<2, 2>(2 * a, 2 * b) += referenceWeight * block;
       }
     }
   }
-  if (!r.internalForce.allFinite() || (computeTangent && !r.tangent.allFinite()))
+  if (!force.allFinite() || (computeTangent && !tangent.allFinite()))
     return failed(SolveStatus::NotFinite, dofs, startOfStep);
+  r.internalForce = force;
+  if (computeTangent)
+    r.tangent = tangent;
+  else
+    r.tangent.resize(0, 0);
   return r;
+}
+
+}  // namespace
+
+ElementResponse computeElementResponse(const ElementFormulation& formulation, const ElementNodes& reference,
+                                       const ElementNodes& displacement, const Material& material,
+                                       const QuadratureStates& startOfStep, bool computeTangent) {
+  return formulation.type == ElementType::Quad4
+             ? elementResponse<4>(formulation, reference, displacement, material, startOfStep, computeTangent)
+             : elementResponse<3>(formulation, reference, displacement, material, startOfStep, computeTangent);
 }
 
 double minReferenceJacobian(ElementType type, const ElementNodes& reference) {

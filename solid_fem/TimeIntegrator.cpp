@@ -234,6 +234,15 @@ StepStats TimeIntegrator::step(double dt, const Eigen::VectorXd& stepForce, cons
                   stats.residual, lastCorrection, increment, stats.lineSearchCuts);
     logDebug(line);
     if ((residualSmall && (correctionSmall || k == 0)) || rNorm <= 1e-3 * ns.residualTolerance * fRef) break;
+    if (residualSmall && k > 0) {
+      // The correction test on the current iterate instead of the last one: du_k = -K_{k-1}^{-1} R_k with the last
+      // factorization (two triangular solves, no assembly, no factorization). |du_k| bounds the error of u_k
+      // where |du_{k-1}| bounds that of u_{k-1}, so a converging Newton stops one iteration (one tangent, one
+      // factorization, one evaluation) earlier, at an iterate within the same tolerances.
+      const double estimate = m_solver.solve(reduce(terms.residual)).norm();
+      ++stats.correctionEstimates;
+      if (std::isfinite(estimate) && estimate <= ns.displacementTolerance * increment) break;
+    }
     if (k >= ns.maxIterations) {
       stats.status = SolveStatus::NotConverged;
       return stats;

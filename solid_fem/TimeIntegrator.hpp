@@ -17,8 +17,9 @@
 // (a = solid_coupling_load_alpha = af; 0 quasi-static) and books W_s - W_c as interface_energy_defect
 // (docs/validation-coupled.md "Interface work"). Holding f_step at full weight instead makes W_s = W_c exactly but
 // costs coupling iterations (the light gate's Aitken runs lose convergence): measured and not adopted.
-// Convergence: |R_free| <= tol_r F_ref and |du_k| <= tol_u |u_{n+1} - u_n|, or |R_free| <= 1e-3 tol_r F_ref,
-// with F_ref the largest norm of the force terms (inertia, internal, external, reactions).
+// Convergence: |R_free| <= tol_r F_ref and |du| <= tol_u |u_{n+1} - u_n|, or |R_free| <= 1e-3 tol_r F_ref,
+// with F_ref the largest norm of the force terms (inertia, internal, external, reactions); du is the last
+// correction, or the next one estimated with the last factorization, -K_{k-1}^{-1} R(u_k) (whichever passes first).
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
@@ -66,6 +67,7 @@ struct StepStats {
   SolveStatus status = SolveStatus::Converged;
   int iterations = 0;
   int lineSearchCuts = 0;
+  int correctionEstimates = 0;   ///< convergence tests with the last factorization (no new one)
   double residual = 0.0;         ///< final |R_free| / F_ref
   double assemblySeconds = 0.0;  ///< element loop and load evaluation
   double factorSeconds = 0.0;    ///< sparse factorizations and solves
