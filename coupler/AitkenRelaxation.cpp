@@ -4,7 +4,15 @@
 #include <cassert>
 #include <cmath>
 
+#include "common/Log.hpp"
+
 namespace pfsi::coupler {
+
+/// True at the 1st, 10th, 100th, ... occurrence: warnings about a repeated event without flooding the log.
+bool logThisOccurrence(long count) {
+  while (count % 10 == 0) count /= 10;
+  return count == 1;
+}
 
 double aitkenFactor(double omegaPrevious, const Eigen::VectorXd& residualPrevious, const Eigen::VectorXd& residual) {
   const Eigen::VectorXd delta = residual - residualPrevious;
@@ -32,7 +40,14 @@ Eigen::VectorXd AitkenRelaxation::update(const Eigen::VectorXd& x, const Eigen::
   Eigen::VectorXd residual = xTilde - x;
   m_omega = m_iteration == 0 ? aitkenFirstIterationFactor(m_omega0, m_omega)
                              : aitkenFactor(m_omega, m_previousResidual, residual);
-  if (m_omegaMax > 0.0) m_omega = std::copysign(std::min(std::abs(m_omega), m_omegaMax), m_omega);
+  if (m_omegaMax > 0.0 && std::abs(m_omega) > m_omegaMax) {
+    const double unclamped = m_omega;
+    m_omega = std::copysign(m_omegaMax, m_omega);
+    if (logThisOccurrence(++m_clamps))
+      logWarning("aitken: omega " + std::to_string(unclamped) + " clamped to " + std::to_string(m_omega) +
+                 " by coupling.omega_max (" + std::to_string(m_clamps) + " clamp" + (m_clamps > 1 ? "s" : "") +
+                 " so far)");
+  }
   ++m_iteration;
   Eigen::VectorXd next = x + m_omega * residual;
   m_previousResidual = std::move(residual);

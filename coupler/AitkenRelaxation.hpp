@@ -8,7 +8,7 @@ namespace pfsi::coupler {
 /// ω_k = −ω_{k−1} (r_{k−1} · (r_k − r_{k−1})) / ‖r_k − r_{k−1}‖², x_{k+1} = x_k + ω_k r_k.
 /// First iteration of a step (preCICE's policy): ω = sign(ω_prev)·min(ω0, |ω_prev|), ω_prev the last ω of the
 /// last accepted step (ω0 before the first step). If ‖r_k − r_{k−1}‖ = 0 the previous ω is kept. Optional clamp
-/// |ω| <= ω_max (0 = none).
+/// |ω| <= ω_max (0 = none); each clamp is counted and logged as a warning (the first, then at 10, 100, ... clamps).
 class AitkenRelaxation : public Acceleration {
  public:
   AitkenRelaxation(double omega0, double omegaMax);
@@ -18,9 +18,12 @@ class AitkenRelaxation : public Acceleration {
   void acceptStep() override;
   void rejectStep() override;
   double omega() const override { return m_omega; }
+  /// Updates whose factor the clamp ω_max changed.
+  long clamps() const { return m_clamps; }
 
  private:
   double m_omega0, m_omegaMax;
+  long m_clamps = 0;
   double m_omega;          ///< ω of the last update
   double m_omegaAccepted;  ///< ω at the end of the last accepted step
   int m_iteration = 0;     ///< updates done in this step
@@ -30,6 +33,9 @@ class AitkenRelaxation : public Acceleration {
 /// Aitken's factor from two successive residuals: −ω_prev (r_prev · Δr) / ‖Δr‖², Δr = r − r_prev; returns
 /// ω_prev when ‖Δr‖ = 0 or the quotient is not finite.
 double aitkenFactor(double omegaPrevious, const Eigen::VectorXd& residualPrevious, const Eigen::VectorXd& residual);
+
+/// True at the 1st, 10th, 100th, ... occurrence of a repeated event (when to log it).
+bool logThisOccurrence(long count);
 
 /// preCICE's first-iteration factor: sign(ω_prev)·min(ω0, |ω_prev|); ω0 when ω_prev is 0 or not finite.
 double aitkenFirstIterationFactor(double omega0, double omegaPrevious);

@@ -2,6 +2,9 @@
 
 #include <cassert>
 
+#include "common/Log.hpp"
+#include "coupler/AitkenRelaxation.hpp"
+
 namespace pfsi::coupler {
 
 FilteredLeastSquares filteredLeastSquares(const Eigen::MatrixXd& V, const Eigen::VectorXd& r, double filter) {
@@ -10,10 +13,17 @@ FilteredLeastSquares filteredLeastSquares(const Eigen::MatrixXd& V, const Eigen:
   Eigen::MatrixXd Q(n, std::min(n, V.cols()));
   Eigen::MatrixXd R = Eigen::MatrixXd::Zero(Q.cols(), V.cols());
   FilteredLeastSquares out;
-  for (Eigen::Index j = 0; j < V.cols() && static_cast<Eigen::Index>(out.kept.size()) < n; ++j) {
+  for (Eigen::Index j = 0; j < V.cols(); ++j) {
+    if (static_cast<Eigen::Index>(out.kept.size()) == n) {
+      out.capped = static_cast<int>(V.cols() - j);
+      break;
+    }
     Eigen::VectorXd q = V.col(j);
     const double norm = q.norm();
-    if (norm == 0.0) continue;
+    if (norm == 0.0) {
+      ++out.filtered;
+      continue;
+    }
     const Eigen::Index k = static_cast<Eigen::Index>(out.kept.size());
     Eigen::VectorXd rCol = Eigen::VectorXd::Zero(k + 1);
     for (Eigen::Index i = 0; i < k; ++i) {
@@ -21,7 +31,10 @@ FilteredLeastSquares filteredLeastSquares(const Eigen::MatrixXd& V, const Eigen:
       q -= rCol(i) * Q.col(i);
     }
     const double orthogonal = q.norm();
-    if (orthogonal < filter * norm) continue;
+    if (orthogonal < filter * norm) {
+      ++out.filtered;
+      continue;
+    }
     rCol(k) = orthogonal;
     Q.col(k) = q / orthogonal;
     R.block(0, k, k + 1, 1) = rCol;
@@ -49,6 +62,12 @@ Eigen::VectorXd IqnIls::update(const Eigen::VectorXd& x, const Eigen::VectorXd& 
     Eigen::MatrixXd V(x.size(), static_cast<Eigen::Index>(m_columns.size()));
     for (std::size_t j = 0; j < m_columns.size(); ++j) V.col(static_cast<Eigen::Index>(j)) = m_columns[j].v;
     const FilteredLeastSquares ls = filteredLeastSquares(V, residual, m_filter);
+    m_filtered += ls.filtered;
+    if (ls.capped > 0 && logThisOccurrence(++m_capped))
+      logWarning("iqn-ils: " + std::to_string(ls.capped) + " oldest column(s) dropped: " +
+                 std::to_string(ls.kept.size()) + " columns already span the interface (" + std::to_string(x.size()) +
+                 " unknowns; " + std::to_string(m_capped) + " update" + (m_capped > 1 ? "s" : "") +
+                 " at the cap so far, coupling.iqn_reuse = " + std::to_string(m_reuseSteps) + ")");
     std::deque<Column> kept;
     for (int j : ls.kept) kept.push_back(std::move(m_columns[static_cast<std::size_t>(j)]));
     m_columns = std::move(kept);

@@ -11,7 +11,8 @@ namespace pfsi::coupler {
 /// Columns v_i = r_{i+1} − r_i (residual differences) and w_i = x̃_{i+1} − x̃_i (output differences), newest first;
 /// c = argmin ‖V c + r_k‖ (QR of V with a filter), x_{k+1} = x̃_k + W c. With no column yet (first iteration of
 /// the first step, or without reuse), constant relaxation x_{k+1} = x_k + ω0 r_k. Columns of the last `reuseSteps`
-/// accepted steps are kept; the number of columns is capped at the interface size.
+/// accepted steps are kept; the number of columns is capped at the interface size (the oldest beyond it are
+/// dropped, counted and logged as a warning: the first time, then at 10, 100, ... updates that hit the cap).
 class IqnIls : public Acceleration {
  public:
   IqnIls(double omega0, double filter, int reuseSteps);
@@ -23,6 +24,9 @@ class IqnIls : public Acceleration {
   double omega() const override { return m_omega; }
   /// Columns in use after the last update (after filtering).
   int columns() const { return static_cast<int>(m_columns.size()); }
+  /// Columns dropped by the QR filter, and updates that dropped columns beyond the interface size, so far.
+  long filtered() const { return m_filtered; }
+  long capped() const { return m_capped; }
 
  private:
   struct Column {
@@ -32,6 +36,7 @@ class IqnIls : public Acceleration {
   double m_omega0, m_filter;
   int m_reuseSteps;
   double m_omega;
+  long m_filtered = 0, m_capped = 0;
   bool m_hasPrevious = false;
   Eigen::VectorXd m_previousResidual, m_previousOutput;
   std::deque<Column> m_columns;  ///< newest first
@@ -41,6 +46,8 @@ class IqnIls : public Acceleration {
 struct FilteredLeastSquares {
   Eigen::VectorXd coefficients;  ///< c, one per kept column
   std::vector<int> kept;         ///< indices of the kept columns of V, in order
+  int filtered = 0;              ///< columns dropped by the filter (or zero)
+  int capped = 0;                ///< columns not used because V.rows() columns were already kept
 };
 
 /// Solve min ‖V c + r‖ by modified Gram-Schmidt QR of V's columns taken in order (newest first); a column whose

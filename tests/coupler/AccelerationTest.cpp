@@ -112,6 +112,23 @@ TEST(AitkenRelaxation, ClampLimitsTheFactorMagnitude) {
   a.update(vec({0.0}), vec({1.0}));
   a.update(vec({0.0}), vec({0.9}));
   EXPECT_DOUBLE_EQ(a.omega(), 2.0);
+  EXPECT_EQ(a.clamps(), 1);  // counted (and logged as a warning), not silent
+}
+
+TEST(AitkenRelaxation, NoClampWithoutOmegaMax) {
+  AitkenRelaxation a(0.5, 0.0);
+  a.beginStep();
+  a.update(vec({0.0}), vec({1.0}));
+  a.update(vec({0.0}), vec({0.9}));
+  EXPECT_NEAR(a.omega(), 5.0, 1e-12);
+  EXPECT_EQ(a.clamps(), 0);
+}
+
+TEST(Acceleration, RepeatedWarningsAreLoggedAtOneTenAHundred) {
+  std::vector<long> logged;
+  for (long k = 1; k <= 1000; ++k)
+    if (logThisOccurrence(k)) logged.push_back(k);
+  EXPECT_EQ(logged, (std::vector<long>{1, 10, 100, 1000}));
 }
 
 // The fixed point of G(x) = F(x) + x with F from docs/references.md §4.3: F(x) = 0 at (−2, 0, −2, −2).
@@ -171,6 +188,10 @@ TEST(IqnIls, FilterDropsANearlyDependentColumn) {
   ASSERT_EQ(ls.kept.size(), 2u);
   EXPECT_EQ(ls.kept[0], 0);
   EXPECT_EQ(ls.kept[1], 2);
+  EXPECT_EQ(ls.filtered, 1);
+  // With a looser column the same filter keeps it: ‖v_orth‖/‖v‖ = 0.1/‖(2, 0.1, 0)‖ ≈ 0.05 > 1e-2.
+  V.col(1) = vec({2, 0.1, 0});
+  EXPECT_EQ(filteredLeastSquares(V, vec({1, 1, 1}), 1e-2).kept.size(), 3u);
 }
 
 TEST(IqnIls, CapsColumnsAtTheInterfaceSize) {
@@ -178,6 +199,62 @@ TEST(IqnIls, CapsColumnsAtTheInterfaceSize) {
   V << 1, 0, 1, 2, 0, 1, 1, -1;
   const FilteredLeastSquares ls = filteredLeastSquares(V, vec({1, 1}), 1e-2);
   EXPECT_EQ(ls.kept.size(), 2u);
+  EXPECT_EQ(ls.capped, 2);  // the two oldest columns were never used: reported, not silent
+}
+
+TEST(IqnIls, ReuseBeyondTheInterfaceSizeIsCappedAndCounted) {
+  // Two unknowns, columns of three steps kept: from the second step on the model holds more differences than
+  // unknowns, the oldest are dropped and every such update is counted (and logged as a warning).
+  Eigen::MatrixXd A(2, 2);
+  A << -1.0, 0.3, 0.2, -0.5;
+  IqnIls q(0.5, 1e-6, 3);
+  for (int step = 0; step < 3; ++step) {
+    q.beginStep();
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(2);
+    const Eigen::VectorXd b = vec({1.0 + step, -1.0 + 0.5 * step});
+    for (int k = 0; k < 6; ++k) {
+      const Eigen::VectorXd xTilde = A * x + b + 0.01 * x.cwiseProduct(x);  // mildly nonlinear
+      if ((xTilde - x).norm() < 1e-12) break;
+      x = q.update(x, xTilde);
+      EXPECT_LE(q.columns(), 2);
+    }
+    q.acceptStep();
+  }
+  EXPECT_GT(q.capped(), 0);
+}
+
+// A sequence of steps whose interface map changes slowly (a known Jacobian A + s E and load b(s)), solved to
+// 1e-10 with IQN-ILS without and with reuse: the columns of the previous steps lower the mean iterations.
+double meanIterationsOverSlowlyChangingSteps(int reuse, double filter) {
+  Eigen::MatrixXd A(4, 4), E(4, 4);
+  A << -2.0, 0.5, 0.1, 0.0, 0.3, -1.5, 0.2, 0.1, 0.0, 0.4, -0.8, 0.3, 0.1, 0.0, 0.2, -1.2;
+  E << 0.1, 0.0, 0.0, 0.2, 0.0, -0.1, 0.1, 0.0, 0.2, 0.0, 0.1, 0.0, 0.0, 0.1, 0.0, -0.2;
+  IqnIls q(0.5, filter, reuse);
+  int total = 0;
+  const int steps = 20;
+  for (int n = 0; n < steps; ++n) {
+    const double s = 0.01 * n;
+    const Eigen::MatrixXd J = A + s * E;
+    const Eigen::VectorXd b = vec({1.0 + s, -2.0, 0.5 - s, 0.3 + 2 * s});
+    q.beginStep();
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(4);
+    int k = 0;
+    for (; k < 30; ++k) {
+      const Eigen::VectorXd xTilde = J * x + b;
+      if ((xTilde - x).norm() <= 1e-10 * xTilde.norm()) break;
+      x = q.update(x, xTilde);
+    }
+    total += k + 1;
+    q.acceptStep();
+  }
+  return static_cast<double>(total) / steps;
+}
+
+TEST(IqnIls, ReusedColumnsLowerTheMeanIterationsOnASlowlyChangingMap) {
+  const double fresh = meanIterationsOverSlowlyChangingSteps(0, 1e-1);
+  const double reused = meanIterationsOverSlowlyChangingSteps(2, 1e-1);
+  EXPECT_GE(fresh, 5.0);  // without reuse: relaxation, then one column per iteration (n + 1 for n = 4)
+  EXPECT_LT(reused, fresh - 1.0);
 }
 
 TEST(IqnIls, ReusedColumnsSpeedUpTheNextStepAndRejectDropsTheAttempt) {
