@@ -1,5 +1,6 @@
 #include "coupler/IqnIls.hpp"
 
+#include <algorithm>
 #include <cassert>
 
 #include "common/Log.hpp"
@@ -54,6 +55,15 @@ void IqnIls::beginStep() { m_hasPrevious = false; }
 Eigen::VectorXd IqnIls::update(const Eigen::VectorXd& x, const Eigen::VectorXd& xTilde) {
   assert(x.size() == xTilde.size());
   Eigen::VectorXd residual = xTilde - x;
+  if (m_hasPrevious && residual.norm() > m_previousResidual.norm()) {
+    // Safeguard of the reuse: the residual grew after an update, so the model misled it; if it held columns of
+    // earlier steps (whose interface map may no longer be this step's, e.g. at an impact), they go and the model
+    // restarts from this step's own columns.
+    const std::size_t before = m_columns.size();
+    m_columns.erase(std::remove_if(m_columns.begin(), m_columns.end(), [](const Column& c) { return c.age > 0; }),
+                    m_columns.end());
+    if (m_columns.size() < before) ++m_restarts;
+  }
   if (m_hasPrevious) m_columns.push_front({residual - m_previousResidual, xTilde - m_previousOutput, 0});
   m_previousResidual = residual;
   m_previousOutput = xTilde;

@@ -11,7 +11,8 @@ namespace pfsi::coupler {
 /// Columns v_i = r_{i+1} − r_i (residual differences) and w_i = x̃_{i+1} − x̃_i (output differences), newest first;
 /// c = argmin ‖V c + r_k‖ (QR of V with a filter), x_{k+1} = x̃_k + W c. With no column yet (first iteration of
 /// the first step, or without reuse), constant relaxation x_{k+1} = x_k + ω0 r_k. Columns of the last `reuseSteps`
-/// accepted steps are kept; the number of columns is capped at the interface size (the oldest beyond it are
+/// accepted steps are kept, unless the residual grows within a step: then those old columns are dropped (restart
+/// from the step's own columns). The number of columns is capped at the interface size (the oldest beyond it are
 /// dropped, counted and logged as a warning: the first time, then at 10, 100, ... updates that hit the cap).
 class IqnIls : public Acceleration {
  public:
@@ -27,6 +28,8 @@ class IqnIls : public Acceleration {
   /// Columns dropped by the QR filter, and updates that dropped columns beyond the interface size, so far.
   long filtered() const { return m_filtered; }
   long capped() const { return m_capped; }
+  /// Updates after which the residual grew and the columns of earlier steps were dropped.
+  long restarts() const { return m_restarts; }
 
  private:
   struct Column {
@@ -36,7 +39,7 @@ class IqnIls : public Acceleration {
   double m_omega0, m_filter;
   int m_reuseSteps;
   double m_omega;
-  long m_filtered = 0, m_capped = 0;
+  long m_filtered = 0, m_capped = 0, m_restarts = 0;
   bool m_hasPrevious = false;
   Eigen::VectorXd m_previousResidual, m_previousOutput;
   std::deque<Column> m_columns;  ///< newest first

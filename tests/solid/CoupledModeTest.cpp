@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -102,7 +103,15 @@ TEST(CoupledSolver, ServesTheProtocolWithCheckpointedSolves) {
     const std::vector<double>& db = b.outputs.at("displacement").values;
     const std::vector<double>& dc = c.outputs.at("displacement").values;
     ASSERT_EQ(da.size(), 22u);  // node 0 of the interface is the free top-right corner (index 1: its u_y)
-    EXPECT_EQ(da, dc);          // restart from the checkpoint: same input, same output, bit for bit
+    // Restart from the checkpoint: same input, same output to the Newton tolerance (SOLVE c starts Newton from b's
+    // converged state, a from the step's predictor: docs/protocol.md, "Same inputs, same outputs").
+    double largest = 0.0, difference = 0.0;
+    for (std::size_t i = 0; i < da.size(); ++i) {
+      largest = std::max(largest, std::abs(da[i]));
+      difference = std::max(difference, std::abs(da[i] - dc[i]));
+    }
+    EXPECT_LE(difference, 1e-8 * largest);
+    EXPECT_LE(c.stats.at("newton_iterations").get<int>(), a.stats.at("newton_iterations").get<int>());
     EXPECT_LT(da[1], 0.0);
     EXPECT_NEAR(db[1] / da[1], 3.0, 0.01);  // small loads: nearly linear response
     EXPECT_GE(a.stats.at("newton_iterations").get<int>(), 1);
@@ -120,7 +129,15 @@ TEST(CoupledSolver, ServesTheProtocolWithCheckpointedSolves) {
     EXPECT_LT(next.outputs.at("displacement").values[1], half.outputs.at("displacement").values[1]);
     solid.accept(2);
     const Json summary = solid.shutdown();
-    EXPECT_TRUE(summary.is_object());
+    ASSERT_TRUE(summary.is_object());
+    // Newton counters over every SOLVE (5 of them); one symbolic analysis for the one pattern (two at most if both
+    // CHOLMOD and UMFPACK were needed), one numeric factorization per Newton iteration.
+    const Json& newton = summary.at("newton");
+    EXPECT_EQ(newton.at("solves"), 5);
+    EXPECT_GE(newton.at("iterations").get<long>(), 5);
+    EXPECT_EQ(newton.at("factorizations"), newton.at("iterations"));
+    EXPECT_GE(newton.at("symbolic_analyses").get<int>(), 1);
+    EXPECT_LE(newton.at("symbolic_analyses").get<int>(), 2);
   }
   EXPECT_EQ(process.wait(), 0);
   std::ifstream history(dir + "/out/history_solid.csv");

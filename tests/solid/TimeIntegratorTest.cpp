@@ -310,3 +310,120 @@ TEST(TimeIntegrator, DecreasingLineSearchConvergesWhereTheTenfoldSafeguardLetsNe
   EXPECT_GT(st.lineSearchCuts, 0);
   EXPECT_LE(st.iterations, 25);
 }
+
+namespace {
+/// Three masses on hardening springs (k3 d^3 with |d| ~ 0.1, so K changes by ~30 % over a step), dynamic, the
+/// default Newton tolerances of the scenes (1e-8): the set-up of the warm-start and convergence-test cases.
+struct HardeningChain {
+  SpringChain chain{{1.0, 2.0, 1.5}, {100.0, 80.0, 120.0}, 3e4};
+  BoundaryConditions bcs{3};
+  Mesh none;
+  IntegratorSettings settings() const {
+    IntegratorSettings s;
+    s.rhoInfinity = 0.8;
+    return s;
+  }
+};
+
+Eigen::VectorXd load(double scale) { return Eigen::Vector3d(1.0, -2.0, 3.0) * scale; }
+}  // namespace
+
+TEST(TimeIntegrator, WarmStartConvergesToTheColdStartStateWithinTheNewtonTolerance) {
+  // A coupled participant solves a step several times with changing interface loads and starts Newton from the
+  // step's last converged iterate (CoupledSolver): same committed state, only the first guess differs.
+  HardeningChain cold, warm;
+  TimeIntegrator a(cold.chain, cold.bcs, cold.none, cold.settings());
+  TimeIntegrator b(warm.chain, warm.bcs, warm.none, warm.settings());
+  ASSERT_EQ(a.initialize(0.0, Eigen::VectorXd::Zero(3), Eigen::Vector3d(0.5, -0.3, 0.2)), pfsi::SolveStatus::Converged);
+  ASSERT_EQ(b.initialize(0.0, Eigen::VectorXd::Zero(3), Eigen::Vector3d(0.5, -0.3, 0.2)), pfsi::SolveStatus::Converged);
+  const double dt = 0.05;
+  const StepStats coldStats = a.step(dt, load(40.0));
+  ASSERT_EQ(coldStats.status, pfsi::SolveStatus::Converged);
+  ASSERT_EQ(b.step(dt, load(38.0)).status, pfsi::SolveStatus::Converged);  // the previous coupling iterate
+  const Eigen::VectorXd previous = b.trial().u;
+  const int evaluationsBefore = warm.chain.evaluations;
+  const StepStats warmStats = b.step(dt, load(40.0), previous);
+  ASSERT_EQ(warmStats.status, pfsi::SolveStatus::Converged);
+  const Eigen::VectorXd increment = a.trial().u - a.state().u;
+  EXPECT_LT((b.trial().u - a.trial().u).norm(), 1e-8 * increment.norm());
+  EXPECT_LT((b.trial().v - a.trial().v).norm(), 1e-6 * a.trial().v.norm());
+  EXPECT_LT(warmStats.iterations, coldStats.iterations);
+  // The warm start is the last converged iterate: its internal forces and tangent are reused (one evaluation per
+  // correction, none at the start).
+  EXPECT_EQ(warm.chain.evaluations - evaluationsBefore, warmStats.iterations + warmStats.lineSearchCuts);
+}
+
+TEST(TimeIntegrator, ConvergedStateIsWithinTheToleranceOfATightSolve) {
+  // The convergence test may stop on the next correction estimated with the last factorization: the state must
+  // still be as close to the exact one as the displacement tolerance says.
+  HardeningChain loose, tight;
+  IntegratorSettings tightSettings = tight.settings();
+  tightSettings.newton.residualTolerance = 1e-14;
+  tightSettings.newton.displacementTolerance = 1e-14;
+  TimeIntegrator a(loose.chain, loose.bcs, loose.none, loose.settings());
+  TimeIntegrator b(tight.chain, tight.bcs, tight.none, tightSettings);
+  int estimates = 0;
+  for (TimeIntegrator* ti : {&a, &b})
+    ASSERT_EQ(ti->initialize(0.0, Eigen::VectorXd::Zero(3), Eigen::Vector3d(0.5, -0.3, 0.2)),
+              pfsi::SolveStatus::Converged);
+  for (int n = 0; n < 10; ++n) {
+    const StepStats st = a.step(0.05, load(40.0 * (1 + n % 3)));
+    ASSERT_EQ(st.status, pfsi::SolveStatus::Converged);
+    ASSERT_EQ(b.step(0.05, load(40.0 * (1 + n % 3))).status, pfsi::SolveStatus::Converged);
+    estimates += st.correctionEstimates;
+    const double increment = (b.trial().u - b.state().u).norm();
+    EXPECT_LT((a.trial().u - b.trial().u).norm(), 1e-8 * increment) << "step " << n;
+    a.accept();
+    b.restore(b.trial());  // follow the same trajectory (the chain has no material state)
+    a.restore(b.trial());
+  }
+  EXPECT_GT(estimates, 0);
+}
+
+TEST(TimeIntegrator, SymbolicAnalysisOncePerPatternAndOneFactorizationPerIteration) {
+  HardeningChain h;
+  TimeIntegrator ti(h.chain, h.bcs, h.none, h.settings());
+  ASSERT_EQ(ti.initialize(0.0, Eigen::VectorXd::Zero(3), Eigen::Vector3d(0.5, -0.3, 0.2)), pfsi::SolveStatus::Converged);
+  long iterations = 0;
+  for (int n = 0; n < 8; ++n) {
+    const StepStats st = ti.step(0.05, load(30.0));
+    ASSERT_EQ(st.status, pfsi::SolveStatus::Converged);
+    iterations += st.iterations;
+    ti.accept();
+  }
+  EXPECT_GE(iterations, 16);
+  EXPECT_EQ(ti.linearSolver().symbolicAnalyses(), 1);  // CHOLMOD (the chain's tangent is SPD), pattern fixed
+  EXPECT_EQ(ti.linearSolver().numericFactorizations(), iterations);
+}
+
+TEST(SparseSolver, AnalysesEachPatternOnceAndSolves) {
+  SparseMatrix a(3, 3);
+  a.insert(0, 0) = 4.0;
+  a.insert(1, 1) = 5.0;
+  a.insert(2, 2) = 6.0;
+  a.insert(0, 1) = 1.0;
+  a.insert(1, 0) = 1.0;
+  a.makeCompressed();
+  SparseSolver solver;
+  ASSERT_TRUE(solver.factorize(a));
+  SparseMatrix twice = 2.0 * a;
+  ASSERT_TRUE(solver.factorize(twice));
+  EXPECT_EQ(solver.symbolicAnalyses(), 1);
+  EXPECT_EQ(solver.lastMethod(), SparseSolver::Method::Cholmod);
+  const Eigen::Vector3d b(1.0, 2.0, 3.0);
+  EXPECT_LT((twice * solver.solve(b) - b).norm(), 1e-14);
+  SparseMatrix unsymmetric = a;
+  unsymmetric.coeffRef(0, 1) = 2.0;  // same pattern, not symmetric: UMFPACK, analysed once too
+  ASSERT_TRUE(solver.factorize(unsymmetric));
+  ASSERT_TRUE(solver.factorize(unsymmetric));
+  EXPECT_EQ(solver.lastMethod(), SparseSolver::Method::Umfpack);
+  EXPECT_EQ(solver.symbolicAnalyses(), 2);
+  EXPECT_LT((unsymmetric * solver.solve(b) - b).norm(), 1e-14);
+  SparseMatrix wider = a;
+  wider.insert(2, 0) = 0.5;
+  wider.insert(0, 2) = 0.5;
+  wider.makeCompressed();
+  ASSERT_TRUE(solver.factorize(wider));  // a new pattern: analysed again
+  EXPECT_EQ(solver.symbolicAnalyses(), 3);
+  EXPECT_LT((wider * solver.solve(b) - b).norm(), 1e-14);
+}
