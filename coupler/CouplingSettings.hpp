@@ -33,8 +33,8 @@ struct CouplingSettings {
   double absoluteTolerance = 1e-12;  ///< absolute floor: ‖r‖ <= absoluteTolerance (m)
   int maxIterations = 20;
   PredictorKind predictor = PredictorKind::Linear;
-  int iqnReuse = 0;         ///< IQN-ILS: keep columns of this many past accepted steps
-  double iqnFilter = 1e-2;  ///< IQN-ILS: drop a column when ‖v_orth‖ < iqnFilter·‖v‖
+  int iqnReuse = 8;         ///< IQN-ILS: keep columns of this many past accepted steps (docs/coupling.md)
+  double iqnFilter = 1e-1;  ///< IQN-ILS: drop a column when ‖v_orth‖ < iqnFilter·‖v‖ (QR2 filter)
   MappingKind mapping = MappingKind::Matching;
   double matchingTolerance = 1e-8;       ///< matching mapping: largest coordinate difference of a node pair (m)
   double dtGrowth = 1.1040895136738123;  ///< 2^(1/7): dt regrowth factor after an accepted step

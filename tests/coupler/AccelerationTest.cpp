@@ -290,3 +290,36 @@ TEST(IqnIls, ReusedColumnsSpeedUpTheNextStepAndRejectDropsTheAttempt) {
 
 }  // namespace
 }  // namespace pfsi::coupler
+
+namespace pfsi::coupler {
+namespace {
+
+TEST(IqnIls, ColumnsOfEarlierStepsGoWhenTheResidualGrows) {
+  // Two steps whose interface maps differ completely (an impact): the first step's columns mislead the second
+  // step's first update, its residual grows, the old columns are dropped and the step converges on its own
+  // columns (linear map of size 3: at most 3 + 2 more updates).
+  Eigen::MatrixXd A(3, 3), B(3, 3);
+  A << -0.2, 0.05, 0.0, 0.0, -0.3, 0.1, 0.05, 0.0, -0.1;
+  B << -8.0, 1.0, 0.0, 2.0, -5.0, 1.0, 0.0, 1.0, -9.0;
+  const auto solveStep = [](IqnIls& q, const Eigen::MatrixXd& J, const Eigen::VectorXd& b) {
+    q.beginStep();
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(3);
+    int k = 0;
+    for (; k < 30; ++k) {
+      const Eigen::VectorXd xTilde = J * x + b;
+      if ((xTilde - x).norm() <= 1e-10 * xTilde.norm()) break;
+      x = q.update(x, xTilde);
+    }
+    q.acceptStep();
+    return k + 1;
+  };
+  IqnIls q(0.5, 1e-1, 8);
+  solveStep(q, A, vec({1.0, -2.0, 0.5}));
+  EXPECT_EQ(q.restarts(), 0);
+  const int iterations = solveStep(q, B, vec({1.0, -2.0, 0.5}));
+  EXPECT_EQ(q.restarts(), 1);
+  EXPECT_LE(iterations, 3 + 3);
+}
+
+}  // namespace
+}  // namespace pfsi::coupler

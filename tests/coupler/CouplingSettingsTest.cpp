@@ -28,8 +28,8 @@ TEST(CouplingSettings, DefaultsAreTheDocumentedOnes) {
   EXPECT_DOUBLE_EQ(s.coupling.absoluteTolerance, 1e-12);
   EXPECT_EQ(s.coupling.maxIterations, 20);
   EXPECT_EQ(s.coupling.predictor, PredictorKind::Linear);
-  EXPECT_EQ(s.coupling.iqnReuse, 0);
-  EXPECT_DOUBLE_EQ(s.coupling.iqnFilter, 1e-2);
+  EXPECT_EQ(s.coupling.iqnReuse, 8);
+  EXPECT_DOUBLE_EQ(s.coupling.iqnFilter, 1e-1);
   EXPECT_EQ(s.coupling.mapping, MappingKind::Matching);
   EXPECT_NEAR(s.coupling.dtGrowth, std::pow(2.0, 1.0 / 7.0), 1e-15);
   EXPECT_DOUBLE_EQ(s.time.dtMin, 0.01 / 1024);
