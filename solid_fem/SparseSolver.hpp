@@ -4,8 +4,8 @@
 // tree) is done once per sparsity pattern; every Newton iteration only refactorizes numerically.
 // Simplicial, not supernodal, CHOLMOD: on the thin 2D meshes of the structure the supernodes are a few columns wide,
 // and the supernodal numeric factorization of SuiteSparse 5 starts its 4 OpenMP threads (a compile-time constant,
-// not OMP_NUM_THREADS) for them: 25-30 % of the solid's time was OpenMP spin-waits and futexes in perf on the
-// coupled steel panel (docs/performance.md "Structure").
+// not OMP_NUM_THREADS) for them: in perf on the coupled steel panel 15 % of the solid's samples were in libgomp and
+// 18 % in the kernel (futexes, IRQ paths); docs/performance.md "Structure".
 
 #include <Eigen/SparseCore>
 #include <memory>
