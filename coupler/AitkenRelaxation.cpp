@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 
+#include "common/Checkpoint.hpp"
 #include "common/Log.hpp"
 
 namespace pfsi::coupler {
@@ -52,6 +53,11 @@ Eigen::VectorXd AitkenRelaxation::update(const Eigen::VectorXd& x, const Eigen::
   Eigen::VectorXd next = x + m_omega * residual;
   m_previousResidual = std::move(residual);
   return next;
+}
+
+void AitkenRelaxation::archive(Archive& a) {
+  a.io("aitken.omega", m_omega);
+  a.io("aitken.omega_accepted", m_omegaAccepted);
 }
 
 void AitkenRelaxation::acceptStep() { m_omegaAccepted = m_omega; }

@@ -24,6 +24,12 @@ class CoupledSolver : public protocol::Solver {
   void rejectStep() override;
   void writeOutput(double t) override;
   Json finalSummary() override;
+  bool canCheckpoint() const override { return true; }
+  /// Whether the coupler got as far as an OUTPUT, a step or a RESTORE: only then are files written at the end
+  /// (a run refused at its RESTORE leaves the history and frames it was to resume untouched).
+  bool started() const { return m_started; }
+  void saveCheckpoint(std::int64_t step, double t, const std::string& path) override;
+  void restoreCheckpoint(std::int64_t step, const std::string& path) override;
 
  private:
   SolidSimulation& m_sim;
@@ -34,6 +40,7 @@ class CoupledSolver : public protocol::Solver {
   Eigen::VectorXd m_warmStart;  ///< converged u of the step's last solve (empty at the step's start)
   long m_newtonIterations = 0;  ///< over every solve, failed and rejected ones included
   long m_solves = 0;
+  bool m_started = false;
 };
 
 }  // namespace pfsi::solid

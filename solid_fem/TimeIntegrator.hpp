@@ -31,6 +31,10 @@
 #include "solid_fem/GeneralizedAlpha.hpp"
 #include "solid_fem/SparseSolver.hpp"
 
+namespace pfsi {
+class Archive;
+}
+
 namespace pfsi::solid {
 
 struct NewtonSettings {
@@ -106,6 +110,8 @@ class TimeIntegrator {
     m_state = s;
     m_convergedTermsValid = false;
   }
+  /// Restart (docs/restart.md): save or load the committed state (u, v, a, forces, energies, predictor history).
+  void archive(Archive& a);
 
  private:
   struct Terms;
