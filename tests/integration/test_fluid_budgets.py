@@ -22,8 +22,9 @@ KEYS = ("mass_drift_max", "area_created_by_remeshing", "momentum_budget_x", "mom
 def run(name, conserve):
     scene = json.loads((ROOT / "cases" / "dam_break_rigid.json").read_text())
     scene["time"].update({"end": 0.05, "output_interval": 0.05})
-    if not conserve:
-        scene["fluid"]["remesh"].pop("conserve_area")
+    if conserve:   # the correction, documented as one (docs/conservation.md), on the untracked remeshing
+        scene["fluid"]["remesh"]["conserve_area"] = True
+        scene["fluid"]["remesh"]["track_boundary"] = False
     out = OUT / name
     OUT.mkdir(parents=True, exist_ok=True)
     path = OUT / f"{name}.json"
@@ -56,9 +57,9 @@ class FluidBudgets(unittest.TestCase):
         self.assertEqual(c["particles_through_walls"], 0)
         self.assertLess(c["area_correction"], 0)          # the correction ran and is reported, not hidden
         self.assertGreater(c["area_created_by_remeshing"], abs(c["area_correction"]) / 2)
-        raw = self.conservation(self.raw_out)
+        raw = self.conservation(self.raw_out)   # the shipped scene: no correction, the boundary tracked
         self.assertEqual(raw["area_correction"], 0)
-        self.assertGreater(raw["mass_drift_max"], c["mass_drift_max"])
+        self.assertLess(raw["mass_drift_max"], 0.01)
 
     def test_the_launcher_prints_the_budgets(self):
         line = [l for l in self.stderr.splitlines() if l.startswith("pfsi: conservation:")]

@@ -20,7 +20,8 @@ from pfsi_launcher.base import BadInput  # noqa: E402
 from pfsi_launcher import cli  # noqa: E402
 from pfsi_launcher.cli import Launch, parse_arguments  # noqa: E402
 from pfsi_launcher.outputs import judge_end  # noqa: E402
-from pfsi_launcher.plan import Process, check_command, check_memory, custom_command, describe_estimates, memory_available  # noqa: E402
+from pfsi_launcher.plan import (Process, check_command, check_memory, custom_command, describe_estimates,  # noqa: E402
+                                memory_available)
 from pfsi_launcher.scene import compute_effects, load_scene, validate_top_level  # noqa: E402
 from pfsi_launcher.supervise import Runner  # noqa: E402
 from pfsi_launcher import run_folder, scene_text  # noqa: E402

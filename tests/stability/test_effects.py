@@ -177,11 +177,11 @@ class ContradictoryEffects(unittest.TestCase):
 
     def test_a_body_with_an_eos_turns_compressibility_on(self):
         content = self.panel()
-        self.assertNotIn("compressibility", launcher.compute_effects(content))
+        self.assertNotIn("compressibility", compute_effects(content))
         content["fluid"]["bodies"][0]["eos"] = {"type": "tait", "K0": 2.199e9, "K0_prime": 7.0}
-        self.assertIn("compressibility", launcher.compute_effects(content))
+        self.assertIn("compressibility", compute_effects(content))
         content["effects"] = {"compressibility": False}
-        self.assertNotIn("compressibility", launcher.compute_effects(content))
+        self.assertNotIn("compressibility", compute_effects(content))
 
     def test_an_elastic_material_is_no_plasticity(self):
         content = self.panel()

@@ -169,8 +169,8 @@ def effects_from_content(scene: dict[str, Any]) -> list[str]:
         "gravity": fluid is not None and nonzero(fluid.get("gravity")),
         "viscosity": any(is_number(v) and v > 0 for s in bodies for v in find_values(s, "viscosity")),
         "surface_pressure": fluid is not None and nonzero(fluid.get("surface_pressure")),
-        "compressibility": fluid is not None and any(isinstance(b, dict) and "eos" in b
-                                                     for b in (fluid.get("bodies") or [])),
+        "compressibility": fluid is not None and isinstance(fluid.get("bodies"), list)
+        and any(isinstance(b, dict) and "eos" in b for b in fluid["bodies"]),
         "deformable_structure": structure is not None,
         "plasticity": structure is not None and has_plastic_material(structure),
     }
